@@ -1,0 +1,13 @@
+# DEM core: particles, contacts, walls. Depends on Eigen only.
+add_library(agridem_dem
+  world.cpp
+  validate.cpp
+  templates.cpp
+  neighbor_grid.cpp
+  contacts.cpp
+  walls.cpp
+)
+add_library(agridem::dem ALIAS agridem_dem)
+target_include_directories(agridem_dem PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(agridem_dem PUBLIC Eigen3::Eigen)
+agridem_set_warnings(agridem_dem)

@@ -1,0 +1,134 @@
+// Pure functions for one contact: Hertz-Mindlin (no slip) with damping from restitution,
+// Coulomb friction on a tangential spring kept in the current tangent plane, and EDEM's
+// rolling friction ("type A"). The formulas are model.md §4 and verification.md §0.1:
+//
+//   1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j        1/R* = 1/R_i + 1/R_j   1/m* = 1/m_i + 1/m_j
+//   1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j
+//   F_n  = 4/3 E* sqrt(R*) d^(3/2)    S_n = 2 E* sqrt(R* d)    S_t = 8 G* sqrt(R* d)
+//   beta = ln e / sqrt(ln^2 e + pi^2)  F_nd = -2 sqrt(5/6) beta sqrt(S_n m*) v_n   (opposes v_n)
+//   F_t  = -S_t s - 2 sqrt(5/6) beta sqrt(S_t m*) v_t,   |S_t s| <= mu |F_n|
+//
+// A rigid wall has 1/E = 0, R = infinity and m = infinity (its terms drop out).
+// Sign convention: n points from body i to body j; v_n = (v_j - v_i) . n at the contact
+// point, > 0 when separating; s is the tangential displacement of j relative to i. The
+// forces returned act on j; i gets the opposite.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "dem/math.h"
+
+namespace dem {
+
+/// Contact parameters of one material pair, derived once from the defs.
+struct MaterialPairParams {
+  double effectiveYoungs = 0.0;   ///< E* (unit: Pa)
+  double effectiveShear = 0.0;    ///< G* (unit: Pa)
+  double dampingFactor = 0.0;     ///< 2 sqrt(5/6) |beta| (dimensionless)
+  double sqrtShearToNormal = 0.0; ///< sqrt(S_t/S_n) = sqrt(4 G*/E*)
+  double friction = 0.0;          ///< mu
+  double rollingFriction = 0.0;   ///< mu_r
+  double restitution = 1.0;       ///< e
+  bool defined = false;           ///< an InteractionDef exists for the pair
+};
+
+/// 1/E* contribution of one body: (1 - nu^2)/E (unit: 1/Pa).
+inline double youngsCompliance(double youngsModulus, double poissonRatio) {
+  return (1.0 - poissonRatio * poissonRatio) / youngsModulus;
+}
+/// 1/G* contribution of one body: 2 (2 - nu)(1 + nu)/E (unit: 1/Pa).
+inline double shearCompliance(double youngsModulus, double poissonRatio) {
+  return 2.0 * (2.0 - poissonRatio) * (1.0 + poissonRatio) / youngsModulus;
+}
+/// beta = ln e / sqrt(ln^2 e + pi^2) (negative for e < 1, 0 for e = 1).
+inline double dampingBeta(double restitution) {
+  const double lnE = std::log(restitution);
+  return lnE / std::sqrt(lnE * lnE + M_PI * M_PI);
+}
+
+/// Result of one Hertz-Mindlin evaluation, with this step's energy increments.
+struct HertzMindlinResult {
+  double normalForce = 0.0;        ///< on j along n, elastic + damping (unit: N); > 0 repulsive
+  Vec3 tangentialForce = Vec3::Zero(); ///< on j (unit: N, world)
+  double stiffnessPerMass = 0.0;   ///< S_n / m* (unit: 1/s^2), for the time-step check
+  double normalElasticEnergy = 0.0;    ///< (8/15) E* sqrt(R*) d^(5/2) = 2/5 F_n,el d (unit: J)
+  double tangentialElasticEnergy = 0.0;///< 1/2 S_t |s|^2 (unit: J)
+  double normalDampingLoss = 0.0;      ///< F_nd . v_n dt, >= 0 (unit: J)
+  double tangentialDampingLoss = 0.0;  ///< F_td . v_t dt, >= 0 (unit: J)
+  double frictionLoss = 0.0;           ///< mu |F_n| times the slip cut from the spring (unit: J)
+};
+
+/// Rotates the tangential spring s into the plane normal to n, keeping its length
+/// (the contact frame turns with the bodies; the spring must not grow a normal part).
+inline void rotateShearIntoPlane(Vec3& shear, const Vec3& normal) {
+  const double length2 = shear.squaredNorm();
+  if (length2 == 0.0) return;
+  shear -= shear.dot(normal) * normal;
+  const double projected2 = shear.squaredNorm();
+  if (projected2 > 0.0) shear *= std::sqrt(length2 / projected2);
+}
+
+/// One contact with overlap > 0. `shear` is the tangential history: rotated into the current
+/// plane, advanced by v_t dt, and capped by Coulomb (then the tangential dashpot is off, as in
+/// LIGGGHTS's `tangential history`). normalSpeed = v_n, tangentialVelocity = v_t (of j
+/// relative to i, unit: m/s).
+inline void hertzMindlin(const MaterialPairParams& p, double effectiveRadius, double effectiveMass,
+                         double overlap, double normalSpeed, const Vec3& tangentialVelocity,
+                         const Vec3& normal, Vec3& shear, double dt, bool allowAttractive,
+                         HertzMindlinResult& out) {
+  // Normal: elastic Hertz force and tangent stiffness.
+  const double sqrtRd = std::sqrt(effectiveRadius * overlap);
+  const double normalStiffness = 2.0 * p.effectiveYoungs * sqrtRd;       // S_n
+  const double elasticNormal = (2.0 / 3.0) * normalStiffness * overlap;  // 4/3 E* sqrt(R*) d^1.5
+  const double sqrtSnM = std::sqrt(normalStiffness * effectiveMass);
+  const double normalDamping = p.dampingFactor * sqrtSnM;                // gamma_n
+  double normalForce = elasticNormal - normalDamping * normalSpeed;
+  double dampingPart = -normalDamping * normalSpeed;
+  if (!allowAttractive && normalForce < 0.0) {
+    // Clipped: the dashpot does only the work that brings the force to zero.
+    dampingPart = -elasticNormal;
+    normalForce = 0.0;
+  }
+  out.normalForce = normalForce;
+  out.stiffnessPerMass = normalStiffness / effectiveMass;
+  out.normalElasticEnergy = 0.4 * elasticNormal * overlap;
+  out.normalDampingLoss = -dampingPart * normalSpeed * dt;
+
+  // Tangential: spring in the current tangent plane, dashpot, Coulomb cap on the spring.
+  const double tangentialStiffness = 8.0 * p.effectiveShear * sqrtRd;   // S_t = 8 G* sqrt(R* d)
+  rotateShearIntoPlane(shear, normal);
+  shear += tangentialVelocity * dt;
+  const double springForce = tangentialStiffness * shear.norm();
+  const double coulombLimit = p.friction * std::abs(normalForce);
+  if (springForce > coulombLimit) {
+    // Sliding: the spring is cut back to the Coulomb limit; the cut length slid at mu |F_n|.
+    const double shearLength = shear.norm();
+    const double keptLength = tangentialStiffness > 0.0 ? coulombLimit / tangentialStiffness : 0.0;
+    out.frictionLoss = coulombLimit * (shearLength - keptLength);
+    shear *= shearLength > 0.0 ? keptLength / shearLength : 0.0;
+    out.tangentialForce = -tangentialStiffness * shear;
+    out.tangentialDampingLoss = 0.0;
+  } else {
+    const double tangentialDamping = p.dampingFactor * p.sqrtShearToNormal * sqrtSnM;  // gamma_t
+    out.tangentialForce = -tangentialStiffness * shear - tangentialDamping * tangentialVelocity;
+    out.tangentialDampingLoss = tangentialDamping * tangentialVelocity.squaredNorm() * dt;
+    out.frictionLoss = 0.0;
+  }
+  out.tangentialElasticEnergy = 0.5 * tangentialStiffness * shear.squaredNorm();
+}
+
+/// EDEM rolling friction on a body: tau = -mu_r |F_n| R w/|w|, R from the body's centre of
+/// mass to the contact point. Capped so that it cannot reverse w within one step
+/// (|tau| dt <= |w| / invInertia), which would make it chatter about w = 0.
+inline Vec3 rollingFrictionTorque(double rollingFriction, double normalForceMagnitude,
+                                  double leverArm, const Vec3& angularVelocity,
+                                  double maxTorqueMagnitude) {
+  const double w = angularVelocity.norm();
+  if (w == 0.0 || rollingFriction == 0.0) return Vec3::Zero();
+  const double magnitude =
+      std::min(rollingFriction * normalForceMagnitude * leverArm, maxTorqueMagnitude);
+  return (-magnitude / w) * angularVelocity;
+}
+
+}  // namespace dem

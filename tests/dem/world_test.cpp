@@ -1,0 +1,237 @@
+// World: integrator (free fall, order, rigid rotation), validation, step status, history
+// across neighbour-list rebuilds, wall reactions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem/dem.h"
+#include "tests/dem/test_worlds.h"
+
+namespace dem {
+namespace {
+
+using test::addRigidWallMaterial;
+using test::addSphereTemplate;
+using test::planeWall;
+using test::singleMaterialDef;
+
+TEST(World, FreeFallMatchesClosedForm) {
+  // Velocity Verlet integrates constant acceleration exactly: x = x0 + v0 t + g t^2/2.
+  WorldDef def = singleMaterialDef(2650.0, 1e5, 0.25, 0.5, 0.3);
+  addSphereTemplate(def, 0.0025);
+  const Vec3 x0(0.1, -0.2, 1.0), v0(0.3, 0.0, 2.0);
+  def.particles.push_back(ParticleDef{0, x0, Quat::Identity(), v0, Vec3::Zero()});
+  def.timeStep = 1e-4;
+  World world(def);
+  for (int k = 0; k < 5000; ++k) ASSERT_EQ(world.step(), kStepOk);
+  const double t = world.time();
+  EXPECT_NEAR(t, 0.5, 1e-12);
+  const Vec3 x = x0 + v0 * t + 0.5 * def.gravity * t * t;
+  const Vec3 v = v0 + def.gravity * t;
+  EXPECT_LT((world.positions()[0] - x).norm(), 1e-12);
+  EXPECT_LT((world.velocities()[0] - v).norm(), 1e-12);
+}
+
+/// A sphere held between two planes with a pre-overlap oscillates smoothly (always in
+/// contact, no damping); returns its height after `duration` at step dt.
+double squeezedSphereHeight(double dt, double duration) {
+  WorldDef def = singleMaterialDef(2650.0, 1e8, 0.25, 1.0, 0.0);
+  const int wall = addRigidWallMaterial(def, 1.0, 0.0);
+  const double r = 0.005, preOverlap = 5e-5;
+  addSphereTemplate(def, r);
+  def.gravity.setZero();
+  def.particles.push_back(ParticleDef{0, Vec3::Zero(), Quat::Identity(), Vec3(0, 0, 0.02), Vec3::Zero()});
+  def.walls.push_back(planeWall("bottom", wall, Vec3(0, 0, -(r - preOverlap)), Vec3::UnitZ()));
+  def.walls.push_back(planeWall("top", wall, Vec3(0, 0, r - preOverlap), -Vec3::UnitZ()));
+  def.timeStep = dt;
+  World world(def);
+  const int steps = static_cast<int>(std::lround(duration / dt));
+  for (int k = 0; k < steps; ++k) world.step();
+  return world.positions()[0].z();
+}
+
+TEST(World, TranslationIsSecondOrder) {
+  // Error against a 16x finer run; halving dt must divide it by about 4.
+  const double duration = 2e-3;
+  const double reference = squeezedSphereHeight(1e-7 / 16.0, duration);
+  const double e1 = std::abs(squeezedSphereHeight(4e-7, duration) - reference);
+  const double e2 = std::abs(squeezedSphereHeight(2e-7, duration) - reference);
+  EXPECT_GT(e1, 0.0);
+  EXPECT_NEAR(e1 / e2, 4.0, 0.4);
+}
+
+/// An asymmetric three-sphere clump spinning freely about a non-principal axis.
+WorldDef tumblingClumpDef(double dt) {
+  WorldDef def = singleMaterialDef(1000.0, 1e4, 0.25, 0.5, 0.3);  // soft: only for the dt check
+  def.templates.push_back(TemplateDef{"tri", {SphereDef{Vec3(0, 0, 0), 0.01}, SphereDef{Vec3(0.012, 0, 0), 0.008},
+                                              SphereDef{Vec3(0, 0.009, 0.002), 0.006}}, 0});
+  def.gravity.setZero();
+  def.timeStep = dt;
+  def.particles.push_back(ParticleDef{0, Vec3::Zero(), Quat(Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized())),
+                                      Vec3::Zero(), Vec3(3.0, -5.0, 8.0)});
+  return def;
+}
+
+TEST(World, FreeClumpKeepsAngularMomentumAndEnergy) {
+  World world(tumblingClumpDef(1e-4));
+  const Vec3 L0 = world.particleAngularMomentum(0);
+  const double ke0 = world.energy().kineticRotational;
+  double maxEnergyError = 0.0;
+  for (int k = 0; k < 20000; ++k) {
+    world.step();
+    maxEnergyError = std::max(maxEnergyError, std::abs(world.energy().kineticRotational - ke0) / ke0);
+  }
+  // L is advanced in the world frame, so torque-free it is kept to round-off.
+  EXPECT_LT((world.particleAngularMomentum(0) - L0).norm(), 1e-12 * L0.norm());
+  // The implicit midpoint rotation keeps the energy within its O(dt^2) error, without drift:
+  // |w| dt ~ 1e-3 here.
+  EXPECT_LT(maxEnergyError, 1e-5);
+}
+
+Quat clumpOrientationAfter(double dt, double duration) {
+  World world(tumblingClumpDef(dt));
+  const int steps = static_cast<int>(std::lround(duration / dt));
+  for (int k = 0; k < steps; ++k) world.step();
+  return world.orientations()[0];
+}
+
+TEST(World, RotationIsSecondOrder) {
+  const double duration = 0.5;
+  const Quat reference = clumpOrientationAfter(1e-4 / 16.0, duration);
+  const double e1 = reference.angularDistance(clumpOrientationAfter(4e-4, duration));
+  const double e2 = reference.angularDistance(clumpOrientationAfter(2e-4, duration));
+  EXPECT_GT(e1, 1e-10);
+  EXPECT_NEAR(e1 / e2, 4.0, 0.4);
+}
+
+TEST(World, RejectsInvalidDefinitionsNamingFieldAndValue) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.7, 1.5, 0.3);
+  def.materials[0].name = "pith";
+  def.templates.push_back(TemplateDef{"bad", {SphereDef{Vec3::Zero(), -0.001}}, 0});
+  def.particles.push_back(ParticleDef{0, Vec3(std::nan(""), 0, 0), Quat::Identity(), Vec3::Zero(), Vec3::Zero()});
+  try {
+    World world(def);
+    FAIL() << "expected DefinitionError";
+  } catch (const DefinitionError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("materials[0] 'pith': poissonRatio = 0.7: must be in (-1, 0.5)"), std::string::npos) << m;
+    EXPECT_NE(m.find("interactions[0]: restitution = 1.5: must be in (0, 1]"), std::string::npos) << m;
+    EXPECT_NE(m.find("templates[0] 'bad': spheres[0].radius = -0.001: must be finite and > 0 m"), std::string::npos) << m;
+    EXPECT_NE(m.find("particles[0]: position = (nan, 0, 0): must be finite"), std::string::npos) << m;
+    EXPECT_NE(m.find("4 problems"), std::string::npos) << m;
+  }
+}
+
+TEST(World, RejectsMissingInteraction) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
+  def.materials.push_back(MaterialDef{"steel", 7850.0, 2.1e11, 0.3});
+  addSphereTemplate(def, 0.0025);
+  def.particles.push_back(ParticleDef{});
+  def.walls.push_back(planeWall("floor", 1, Vec3::Zero(), Vec3::UnitZ()));
+  try {
+    World world(def);
+    FAIL() << "expected DefinitionError";
+  } catch (const DefinitionError& e) {
+    EXPECT_NE(std::string(e.what()).find("no entry for materials 'grain' and 'steel'"), std::string::npos) << e.what();
+  }
+}
+
+TEST(World, RejectsTimeStepAboveContactTimeLimit) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
+  addSphereTemplate(def, 0.0025);
+  def.particles.push_back(ParticleDef{});
+  def.timeStep = 1e-4;
+  const TimeStepEstimate est = estimateTimeStep(def);
+  EXPECT_GT(est.rayleighTime, 0.0);
+  EXPECT_LT(est.recommended, est.rayleighTime);
+  try {
+    World world(def);
+    FAIL() << "expected DefinitionError";
+  } catch (const DefinitionError& e) {
+    EXPECT_NE(std::string(e.what()).find("world: timeStep = 0.0001 s: must be <= 0.1 x the shortest Hertz contact time"),
+              std::string::npos) << e.what();
+  }
+  // The Rayleigh time of the study's sphere (r = 2.57623 mm, rho = 2650, G = 1e8, nu = 0.25),
+  // as the peers' README gives it: 4.5e-5 s.
+  WorldDef study = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
+  addSphereTemplate(study, 2.57623e-3);
+  study.particles.push_back(ParticleDef{});
+  EXPECT_NEAR(estimateTimeStep(study).rayleighTime, 4.5e-5, 0.05e-5);
+}
+
+TEST(World, NonFiniteStateStopsWithStatus) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
+  addSphereTemplate(def, 0.0025);
+  def.particles.push_back(ParticleDef{});
+  World world(def);
+  world.setParticleVelocity(0, Vec3(std::nan(""), 0, 0), Vec3::Zero());
+  EXPECT_TRUE(world.step() & kStepNonFinite);
+  EXPECT_NE(world.statusMessage().find("NaN or infinite"), std::string::npos);
+}
+
+/// Runs a sphere sliding and rolling over a bed of three fixed-ish spheres with a given
+/// skin; returns the final state of the moving sphere.
+Vec3 slidingSphereFinalPosition(double skin, int* rebuilds) {
+  WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.4);
+  const int wall = addRigidWallMaterial(def, 0.5, 0.4);
+  addSphereTemplate(def, 0.002);
+  def.skin = skin;
+  for (int k = 0; k < 6; ++k)
+    def.particles.push_back(ParticleDef{0, Vec3(0.004 * k, 0, 0.002), Quat::Identity(), Vec3::Zero(), Vec3::Zero()});
+  def.particles.push_back(ParticleDef{0, Vec3(0.0, 0.0, 0.0055), Quat::Identity(), Vec3(0.3, 0.01, 0), Vec3(0, 0, 20)});
+  def.walls.push_back(planeWall("floor", wall, Vec3::Zero(), Vec3::UnitZ()));
+  def.timeStep = 2e-6;
+  World world(def);
+  for (int k = 0; k < 20000; ++k) world.step();
+  *rebuilds = world.profile().rebuildCount;
+  return world.positions()[6];
+}
+
+TEST(World, TangentialHistorySurvivesNeighbourListRebuilds) {
+  int rebuildsSmall = 0, rebuildsLarge = 0;
+  const Vec3 a = slidingSphereFinalPosition(1e-5, &rebuildsSmall);
+  const Vec3 b = slidingSphereFinalPosition(5e-2, &rebuildsLarge);
+  EXPECT_GT(rebuildsSmall, 100);
+  EXPECT_LT(rebuildsLarge, 10);
+  EXPECT_LT((a - b).norm(), 1e-12) << a.transpose() << " vs " << b.transpose();
+}
+
+TEST(World, RestingSphereLoadsTheFloorWithItsWeight) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.3, 0.3);
+  const int wall = addRigidWallMaterial(def, 0.3, 0.3);
+  addSphereTemplate(def, 0.003);
+  def.particles.push_back(ParticleDef{0, Vec3(0, 0, 0.00301), Quat::Identity(), Vec3::Zero(), Vec3::Zero()});
+  def.walls.push_back(planeWall("floor", wall, Vec3::Zero(), Vec3::UnitZ()));
+  def.timeStep = 1e-6;
+  World world(def);
+  for (int k = 0; k < 100000; ++k) world.step();
+  const double weight = world.particleMass(0) * 9.81;
+  const WallWrench& w = world.wallWrench(world.findWall("floor"));
+  EXPECT_EQ(w.contactCount, 1);
+  EXPECT_NEAR(w.force.z(), -weight, 1e-6 * weight);
+}
+
+TEST(World, EnergyIsAccountedInAnElasticBounce) {
+  // e = 1, no friction: kinetic + potential + stored stays constant through the impact.
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 1.0, 0.0);
+  const int wall = addRigidWallMaterial(def, 1.0, 0.0);
+  addSphereTemplate(def, 0.003);
+  def.particles.push_back(ParticleDef{0, Vec3(0, 0, 0.0031), Quat::Identity(), Vec3(0, 0, -1.0), Vec3::Zero()});
+  def.walls.push_back(planeWall("floor", wall, Vec3::Zero(), Vec3::UnitZ()));
+  def.timeStep = 1e-7;
+  World world(def);
+  auto total = [&] {
+    const EnergyTerms e = world.energy();
+    return e.kineticTranslational + e.kineticRotational + e.potentialGravity + e.contactNormalElastic;
+  };
+  const double e0 = total();
+  double worst = 0.0;
+  for (int k = 0; k < 3000; ++k) {
+    world.step();
+    worst = std::max(worst, std::abs(total() - e0));
+  }
+  EXPECT_LT(worst, 1e-4 * world.energy().kineticTranslational);
+}
+
+}  // namespace
+}  // namespace dem
