@@ -11,3 +11,8 @@ add_library(agridem::dem ALIAS agridem_dem)
 target_include_directories(agridem_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(agridem_dem PUBLIC Eigen3::Eigen)
 agridem_set_warnings(agridem_dem)
+# The step never reads errno: without it std::sqrt is one instruction and batches of square
+# roots vectorise (dem/contacts.cpp).
+target_compile_options(agridem_dem PRIVATE -fno-math-errno)
+# Bonded-particle models and the internode builder add their sources here.
+include(${CMAKE_CURRENT_LIST_DIR}/bonds.cmake OPTIONAL)

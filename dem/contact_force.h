@@ -50,38 +50,54 @@ inline double dampingBeta(double restitution) {
 /// Result of one Hertz-Mindlin evaluation, with this step's energy increments.
 struct HertzMindlinResult {
   double normalForce = 0.0;        ///< on j along n, elastic + damping (unit: N); > 0 repulsive
+  double elasticNormalForce = 0.0; ///< Hertz part alone, >= 0 (unit: N): the Coulomb and rolling limits
   Vec3 tangentialForce = Vec3::Zero(); ///< on j (unit: N, world)
-  double stiffnessPerMass = 0.0;   ///< S_n / m* (unit: 1/s^2), for the time-step check
+  double normalStiffness = 0.0;    ///< S_n (unit: N/m), for the time-step check (S_n / m*)
   double normalElasticEnergy = 0.0;    ///< (8/15) E* sqrt(R*) d^(5/2) = 2/5 F_n,el d (unit: J)
   double tangentialElasticEnergy = 0.0;///< 1/2 S_t |s|^2 (unit: J)
   double normalDampingLoss = 0.0;      ///< F_nd . v_n dt, >= 0 (unit: J)
   double tangentialDampingLoss = 0.0;  ///< F_td . v_t dt, >= 0 (unit: J)
-  double frictionLoss = 0.0;           ///< mu |F_n| times the slip cut from the spring (unit: J)
+  double frictionLoss = 0.0;           ///< while sliding: work in minus spring energy gained (unit: J)
 };
 
 /// Rotates the tangential spring s into the plane normal to n, keeping its length
 /// (the contact frame turns with the bodies; the spring must not grow a normal part).
-inline void rotateShearIntoPlane(Vec3& shear, const Vec3& normal) {
+/// A normal part below 1e-7 of the length (a contact frame that turned by less than 1e-7
+/// rad since the last step) is removed without the rescale, whose factor would differ from 1
+/// by less than 1e-14.
+AGRIDEM_ALWAYS_INLINE void rotateShearIntoPlane(Vec3& shear, const Vec3& normal) {
   const double length2 = shear.squaredNorm();
   if (length2 == 0.0) return;
-  shear -= shear.dot(normal) * normal;
-  const double projected2 = shear.squaredNorm();
+  const double normalPart = shear.dot(normal);
+  shear -= normalPart * normal;
+  if (normalPart * normalPart <= 1e-14 * length2) return;
+  const double projected2 = length2 - normalPart * normalPart;
   if (projected2 > 0.0) shear *= std::sqrt(length2 / projected2);
 }
 
 /// One contact with overlap > 0. `shear` is the tangential history: rotated into the current
-/// plane, advanced by v_t dt, and capped by Coulomb (then the tangential dashpot is off, as in
-/// LIGGGHTS's `tangential history`). normalSpeed = v_n, tangentialVelocity = v_t (of j
-/// relative to i, unit: m/s).
-inline void hertzMindlin(const MaterialPairParams& p, double effectiveRadius, double effectiveMass,
-                         double overlap, double normalSpeed, const Vec3& tangentialVelocity,
-                         const Vec3& normal, Vec3& shear, double dt, bool allowAttractive,
-                         HertzMindlinResult& out) {
+/// plane, advanced by v_t dt; the total tangential force (spring and dashpot) is capped by
+/// Coulomb, and while it is the spring carries the capped force alone. normalSpeed = v_n, tangentialVelocity = v_t (of j relative to i,
+/// unit: m/s).
+///
+/// The Coulomb limit is mu F_n,el, the *elastic* part of the normal force (the contact
+/// pressure), not mu |F_n|. Why: over a whole impact the normal dashpot's impulse is zero
+/// (int gamma(d) v_n dt = int gamma(d) dd over a closed path in d), so int F_n,el dt is
+/// exactly the normal impulse (1 + e) m* v_n, and a sphere sliding throughout gets the
+/// tangential impulse mu (1 + e) m* v_n of rigid-body theory (verification.md §0.3, G4, G5).
+/// With mu |F_n| the dashpot's pull at the end of the contact (attractive force allowed)
+/// and its push at the start would add friction that has no contact pressure behind it.
+///
+/// This form takes the two square roots of the normal part, sqrt(R* d) and sqrt(S_n m*),
+/// computed by the caller (the pair loop computes them for a batch of contacts at once, where
+/// they vectorise); hertzMindlin below computes them itself.
+AGRIDEM_ALWAYS_INLINE void hertzMindlinWithRoots(const MaterialPairParams& p, double overlap, double sqrtRd,
+                                                 double sqrtSnM, double normalSpeed, const Vec3& tangentialVelocity,
+                                                 const Vec3& normal, Vec3& shear, double dt, bool allowAttractive,
+                                                 HertzMindlinResult& out) {
   // Normal: elastic Hertz force and tangent stiffness.
-  const double sqrtRd = std::sqrt(effectiveRadius * overlap);
   const double normalStiffness = 2.0 * p.effectiveYoungs * sqrtRd;       // S_n
   const double elasticNormal = (2.0 / 3.0) * normalStiffness * overlap;  // 4/3 E* sqrt(R*) d^1.5
-  const double sqrtSnM = std::sqrt(normalStiffness * effectiveMass);
   const double normalDamping = p.dampingFactor * sqrtSnM;                // gamma_n
   double normalForce = elasticNormal - normalDamping * normalSpeed;
   double dampingPart = -normalDamping * normalSpeed;
@@ -91,35 +107,53 @@ inline void hertzMindlin(const MaterialPairParams& p, double effectiveRadius, do
     normalForce = 0.0;
   }
   out.normalForce = normalForce;
-  out.stiffnessPerMass = normalStiffness / effectiveMass;
+  out.elasticNormalForce = elasticNormal;
+  out.normalStiffness = normalStiffness;
   out.normalElasticEnergy = 0.4 * elasticNormal * overlap;
   out.normalDampingLoss = -dampingPart * normalSpeed * dt;
 
-  // Tangential: spring in the current tangent plane, dashpot, Coulomb cap on the spring.
+  // Tangential: spring in the current tangent plane plus dashpot, total capped by Coulomb.
   const double tangentialStiffness = 8.0 * p.effectiveShear * sqrtRd;   // S_t = 8 G* sqrt(R* d)
+  const double tangentialDamping = p.dampingFactor * p.sqrtShearToNormal * sqrtSnM;  // gamma_t
   rotateShearIntoPlane(shear, normal);
+  const double storedBefore = 0.5 * tangentialStiffness * shear.squaredNorm();
   shear += tangentialVelocity * dt;
-  const double springForce = tangentialStiffness * shear.norm();
-  const double coulombLimit = p.friction * std::abs(normalForce);
-  if (springForce > coulombLimit) {
-    // Sliding: the spring is cut back to the Coulomb limit; the cut length slid at mu |F_n|.
-    const double shearLength = shear.norm();
-    const double keptLength = tangentialStiffness > 0.0 ? coulombLimit / tangentialStiffness : 0.0;
-    out.frictionLoss = coulombLimit * (shearLength - keptLength);
-    shear *= shearLength > 0.0 ? keptLength / shearLength : 0.0;
-    out.tangentialForce = -tangentialStiffness * shear;
+  Vec3 tangentialForce = -tangentialStiffness * shear - tangentialDamping * tangentialVelocity;
+  const double forceLength2 = tangentialForce.squaredNorm();
+  const double coulombLimit = p.friction * elasticNormal;
+  if (forceLength2 > coulombLimit * coulombLimit) {
+    // Sliding: the force is scaled back to the limit, the spring carries all of it and the
+    // dashpot is off (LIGGGHTS's `tangential history`). (Leaving the spring at what the capped
+    // force and the dashpot leave, LAMMPS's rule, stores a spring pointing against the slip
+    // while the dashpot dominates early in an impact; it then unloads the friction force
+    // below the limit mid-contact: 1 % less tangential impulse in verification.md G5.)
+    // The element's energy balance gives the loss: work put in minus spring energy gained.
+    tangentialForce *= coulombLimit / std::sqrt(forceLength2);
+    shear = -tangentialForce / tangentialStiffness;
+    out.tangentialElasticEnergy = 0.5 * tangentialStiffness * shear.squaredNorm();
+    out.frictionLoss = -tangentialForce.dot(tangentialVelocity) * dt - (out.tangentialElasticEnergy - storedBefore);
     out.tangentialDampingLoss = 0.0;
   } else {
-    const double tangentialDamping = p.dampingFactor * p.sqrtShearToNormal * sqrtSnM;  // gamma_t
-    out.tangentialForce = -tangentialStiffness * shear - tangentialDamping * tangentialVelocity;
+    out.tangentialElasticEnergy = 0.5 * tangentialStiffness * shear.squaredNorm();
     out.tangentialDampingLoss = tangentialDamping * tangentialVelocity.squaredNorm() * dt;
     out.frictionLoss = 0.0;
   }
-  out.tangentialElasticEnergy = 0.5 * tangentialStiffness * shear.squaredNorm();
+  out.tangentialForce = tangentialForce;
 }
 
-/// EDEM rolling friction on a body: tau = -mu_r |F_n| R w/|w|, R from the body's centre of
-/// mass to the contact point. Capped so that it cannot reverse w within one step
+/// hertzMindlinWithRoots with its square roots: sqrt(R* d) and sqrt(S_n m*), S_n = 2 E* sqrt(R* d).
+AGRIDEM_ALWAYS_INLINE void hertzMindlin(const MaterialPairParams& p, double effectiveRadius, double effectiveMass,
+                                        double overlap, double normalSpeed, const Vec3& tangentialVelocity,
+                                        const Vec3& normal, Vec3& shear, double dt, bool allowAttractive,
+                                        HertzMindlinResult& out) {
+  const double sqrtRd = std::sqrt(effectiveRadius * overlap);
+  const double sqrtSnM = std::sqrt(2.0 * p.effectiveYoungs * sqrtRd * effectiveMass);
+  hertzMindlinWithRoots(p, overlap, sqrtRd, sqrtSnM, normalSpeed, tangentialVelocity, normal, shear, dt,
+                        allowAttractive, out);
+}
+
+/// EDEM rolling friction on a body: tau = -mu_r F_n R w/|w|, R from the body's centre of
+/// mass to the contact point, F_n the elastic normal force (as for Coulomb, hertzMindlin). Capped so that it cannot reverse w within one step
 /// (|tau| dt <= |w| / invInertia), which would make it chatter about w = 0.
 inline Vec3 rollingFrictionTorque(double rollingFriction, double normalForceMagnitude,
                                   double leverArm, const Vec3& angularVelocity,

@@ -7,6 +7,7 @@
 //   updateWalls     world triangle vertices from each wall's pose
 //   broadphase      rebuild the cell grid and pair lists if anything moved more than the skin allows
 //   pairForces      sphere-sphere Hertz-Mindlin with tangential history and rolling friction
+//   bondForces      external loads; bond forces and moments, break test (dem/bonds.cpp)
 //   wallForces      sphere-triangle contacts, one per touched feature, reactions summed per wall
 //   integrateHalf2  v += F/m dt/2, L += tau dt/2
 #pragma once
@@ -89,6 +90,25 @@ class World {
   const WallWrench& wallWrench(WallId wall) const;
   /// Work done by this wall on the particles since creation (unit: J).
   double wallWork(WallId wall) const;
+
+  // ---- bonds (model.md §5; dem/bonds.cpp) ----
+  int bondCount() const;                ///< bonds created, intact or broken
+  int intactBondCount() const;          ///< bonds not broken
+  /// Fixed data of bond `bondIndex` (0..bondCount()-1) and whether it is intact.
+  BondInfo bondInfo(int bondIndex) const;
+  /// Loads of every bond in the last step, indexed by bond (zero for broken bonds).
+  std::span<const BondLoads> bondLoads() const;
+  /// Bonds broken in the last step; valid until the next step.
+  std::span<const BondBrokenEvent> bondBrokenEvents() const;
+  /// Every bond break since creation, in order.
+  std::span<const BondBrokenEvent> bondBreakHistory() const;
+  /// The bonds' critical time step at creation (unit: s; 1e300 without bonds), see
+  /// WorldDef::maxStepFractionOfBondCriticalStep.
+  double bondCriticalTimeStep() const;
+  /// Sets a constant external force (unit: N, world) and torque about the COM (unit: N m,
+  /// world) on a particle, added every step until changed (loads of tests and test rigs).
+  /// An index out of range is ignored.
+  void setParticleLoad(int particleIndex, const Vec3& force, const Vec3& torque);
 
   // ---- contacts, energy, profile ----
   int pairContactCount() const;     ///< sphere-sphere contacts with overlap > 0, last step

@@ -2,8 +2,26 @@
 // that other modules (machine/, coupling/) may use for their own vectors too.
 #pragma once
 
+#include <cmath>
+
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+
+/// Forces inlining of small hot functions in the step loop (GCC and Clang decide against it
+/// for the contact law, which then costs a call and a result written through memory).
+#if defined(__GNUC__) || defined(__clang__)
+#define AGRIDEM_ALWAYS_INLINE [[gnu::always_inline]] inline
+#else
+#define AGRIDEM_ALWAYS_INLINE inline
+#endif
+
+/// Compiles a hot function for x86-64-v3 (AVX2, FMA) besides the baseline and dispatches at
+/// load time (GCC's function multi-versioning); elsewhere a plain function.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define AGRIDEM_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define AGRIDEM_HOT_CLONES
+#endif
 
 namespace dem {
 
@@ -19,13 +37,18 @@ struct Transform {
 };
 
 /// Quaternion of the rotation by the rotation vector `phi` (unit: rad), exact for any angle.
+/// Below 0.01 rad (every step of a DEM run) the half-angle sine and cosine come from their
+/// Taylor series, whose first omitted terms are below 1e-17: exact to round-off, and without
+/// the cost of sin, cos and a normalisation in the step loop.
 inline Quat quatFromRotationVector(const Vec3& phi) {
-  const double angle = phi.norm();
-  if (angle < 1e-12) {
-    // Second-order series keeps the map smooth through zero.
-    Quat q(1.0, 0.5 * phi.x(), 0.5 * phi.y(), 0.5 * phi.z());
-    return q.normalized();
+  const double angle2 = phi.squaredNorm();
+  if (angle2 < 1e-4) {
+    // cos(a/2) = 1 - a^2/8 + a^4/384 - ...;  sin(a/2)/a = 1/2 - a^2/48 + a^4/3840 - ...
+    const double c = 1.0 - angle2 * (1.0 / 8.0) + angle2 * angle2 * (1.0 / 384.0);
+    const double k = 0.5 - angle2 * (1.0 / 48.0) + angle2 * angle2 * (1.0 / 3840.0);
+    return Quat(c, k * phi.x(), k * phi.y(), k * phi.z());
   }
+  const double angle = std::sqrt(angle2);
   return Quat(Eigen::AngleAxisd(angle, phi / angle));
 }
 

@@ -119,6 +119,18 @@ void buildPairList(WorldState& s) {
   s.pairStart.swap(newStart);
   s.pairOther.swap(newOther);
   s.pairShear.swap(newShear);
+
+  // Effective radius and mass of each candidate, once per rebuild (two divisions fewer per
+  // contact and step).
+  s.pairEffRadius.resize(s.pairOther.size());
+  s.pairEffMass.resize(s.pairOther.size());
+  for (int i = 0; i < sphereCount; ++i) {
+    for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
+      const int j = s.pairOther[k];
+      s.pairEffRadius[k] = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+      s.pairEffMass[k] = 1.0 / (s.invMass[s.owner[i]] + s.invMass[s.owner[j]]);
+    }
+  }
 }
 
 // Sphere-wall candidates: every (sphere, triangle) within r + skin, gathered per triangle

@@ -85,6 +85,65 @@ struct WallDef {
   Transform initialPose;                          ///< wall frame -> world at t = 0
 };
 
+/// Bond law of a bond type (model.md §5; docs/bonds.md).
+enum class BondLaw : uint8_t {
+  /// Timoshenko beam element between the two attachment points (Brown, Chen & Ooi 2014),
+  /// forces from the total deformation in a co-rotated frame. The default.
+  TimoshenkoBeam,
+  /// EDEM's / PFC's incremental parallel bond (Potyondy & Cundall 2004): stiffness per unit
+  /// area, shear force and moments accumulated and re-projected onto the bond plane.
+  ParallelBond,
+};
+
+/// How BondTypeDef::dampingCoefficient is read (docs/bonds.md).
+enum class BondDampingConvention : uint8_t {
+  /// A fraction zeta of critical damping per degree of freedom: c = 2 zeta sqrt(m* k), with
+  /// m* the reduced mass (or reduced rotational inertia) of the two ends. The default.
+  FractionOfCritical,
+  /// PFC / EDEM "local" damping: per degree of freedom a force (moment) of magnitude
+  /// alpha |elastic force (moment)| opposing the deformation rate.
+  LocalForceFraction,
+};
+
+/// Parameters of one bond type (model.md §5, Tables 4-6). Stresses positive.
+struct BondTypeDef {
+  std::string name;                        ///< used in messages and reports
+  BondLaw law = BondLaw::TimoshenkoBeam;   ///< which bond law
+  double youngsModulus = 1e8;              ///< E of the bond (unit: Pa)
+  double poissonRatio = 0.15;              ///< nu of the bond, in (-1, 0.5); G = E/(2(1+nu))
+  double maxCompressiveStress = 1e300;     ///< sigma_c,max (unit: Pa), > 0
+  double maxTensileStress = 1e300;         ///< sigma_t,max (unit: Pa), > 0
+  double maxShearStress = 1e300;           ///< tau_max (unit: Pa), > 0
+  double dampingCoefficient = 0.0;         ///< zeta or alpha (see dampingConvention), >= 0
+  BondDampingConvention dampingConvention = BondDampingConvention::FractionOfCritical;  ///< how dampingCoefficient is read
+  double strengthCoV = 0.0;                ///< coefficient of variation of the three strengths, >= 0
+  double radiusMultiplier = 1.0;           ///< r_b = radiusMultiplier * min(r_i, r_j), > 0
+  /// ParallelBond only: normal stiffness per unit area k_n (unit: Pa/m); 0 means E / L.
+  double normalStiffnessPerArea = 0.0;
+  /// ParallelBond only: shear stiffness per unit area k_s (unit: Pa/m); 0 means G / L.
+  double shearStiffnessPerArea = 0.0;
+};
+
+/// Bond type of every bond between particles of two templates ("particle types"); the
+/// order of the two templates does not matter.
+struct BondTypeRuleDef {
+  int templateA = 0;   ///< index into WorldDef::templates
+  int templateB = 0;   ///< index into WorldDef::templates
+  int bondType = 0;    ///< index into WorldDef::bondTypes
+};
+
+/// One bond given explicitly, between two different particles.
+struct BondDef {
+  int particleA = 0;   ///< index into WorldDef::particles
+  int particleB = 0;   ///< index into WorldDef::particles, != particleA
+  /// Sphere of each particle's template the bond attaches to (its centre is the bond end);
+  /// -1: the sphere pair of the two particles with the smallest surface gap.
+  int sphereA = -1;
+  int sphereB = -1;
+  /// Index into WorldDef::bondTypes; -1: from bondTypeRules by the two templates.
+  int bondType = -1;
+};
+
 /// Everything the World needs at creation. Indices in the defs refer to these vectors.
 struct WorldDef {
   std::vector<MaterialDef> materials;
@@ -99,6 +158,11 @@ struct WorldDef {
   /// Default true: then the restitution is exactly the input e (Antypov & Elliott 2011),
   /// and this is what EDEM, LIGGGHTS and the peers' benchmarks do. false clips it at 0.
   bool allowAttractiveNormalForce = true;
+  /// Whether single spheres integrate their orientation. A sphere's orientation does not
+  /// enter its dynamics (its contacts are the same whichever way it is turned), so by default
+  /// it is not tracked and orientations() gives the initial one; turn it on to see spheres
+  /// roll in the output. Clumps always integrate theirs.
+  bool trackSphereOrientation = false;
   /// Whether the rolling-friction torque of a particle-wall contact also acts (reversed) on
   /// the wall. Default false, as in EDEM: the wall feels the contact force only.
   bool applyRollingTorqueToWalls = false;
@@ -109,6 +173,20 @@ struct WorldDef {
   double maxStepFractionOfContactTime = 0.1;
   /// Warn (World::warnings) when dt is above this fraction of the Rayleigh time.
   double warnStepFractionOfRayleighTime = 0.3;
+
+  // ---- bonds (model.md §5; dem/bonds.h) ----
+  std::vector<BondTypeDef> bondTypes;          ///< bond laws and parameters
+  std::vector<BondTypeRuleDef> bondTypeRules;  ///< bond type by template pair
+  std::vector<BondDef> bonds;                  ///< bonds given explicitly
+  /// Also bond, at creation, every pair of spheres of different particles whose surface gap
+  /// |d - r_i - r_j| is at most bondGapTolerance * min(r_i, r_j) and whose templates have a
+  /// rule in bondTypeRules (one bond per particle pair: the closest sphere pair).
+  bool bondTouchingSpheres = false;
+  double bondGapTolerance = 1e-3;              ///< relative to the smaller radius, >= 0
+  uint64_t bondSeed = 0;                       ///< seed of the strength draw (std::mt19937_64)
+  /// Refuse dt above this fraction of the bonds' critical step (dem/bonds.h,
+  /// bondCriticalTimeStep).
+  double maxStepFractionOfBondCriticalStep = 0.5;
 };
 
 /// Handle of a wall (index into WorldDef::walls; walls are never removed).
@@ -148,6 +226,9 @@ struct EnergyTerms {
   double dissipatedFriction = 0.0;      ///< Coulomb sliding
   double dissipatedRollingFriction = 0.0;   ///< rolling-friction torques
   double workByWalls = 0.0;             ///< work done by all walls on the particles
+  double bondElastic = 0.0;             ///< strain energy of the intact bonds (stored, now)
+  double dissipatedBondDamping = 0.0;   ///< work of the bond dampers
+  double lostBondBreakage = 0.0;        ///< strain energy of bonds at the step they broke
 };
 
 /// Wall-clock time spent in each stage of the step, accumulated (unit: s).
@@ -157,8 +238,58 @@ struct StepProfile {
   double broadphase = 0.0;    ///< neighbour list rebuilds
   double pairForces = 0.0;    ///< sphere-sphere contacts
   double wallForces = 0.0;    ///< sphere-wall contacts
+  double bondForces = 0.0;    ///< bond forces, moments and break test
   int rebuildCount = 0;       ///< neighbour list rebuilds so far
   int64_t stepCount = 0;      ///< steps so far
+};
+
+/// Why a bond broke (model.md §5 criteria, largest end values).
+enum class BondBreakMode : uint8_t {
+  Tension,       ///< N/A + |M_b| r_b / I >= sigma_t,max
+  Compression,   ///< -N/A + |M_b| r_b / I >= sigma_c,max
+  Shear,         ///< |V|/A + |T| r_b / J >= tau_max
+};
+
+/// A bond that broke. Events of the last step: World::bondBrokenEvents (valid until the next
+/// step); all of them: World::bondBreakHistory.
+struct BondBrokenEvent {
+  int bondIndex = -1;                 ///< index into the bond table (World::bondInfo)
+  int particleA = -1;                 ///< particle indices of the two ends
+  int particleB = -1;
+  BondBreakMode mode = BondBreakMode::Tension;
+  double time = 0.0;                  ///< simulated time at the end of the step (unit: s)
+  Vec3 position = Vec3::Zero();       ///< bond mid-point (unit: m, world)
+  double strainEnergy = 0.0;          ///< elastic energy lost with the bond (unit: J)
+  double stressRatio = 0.0;           ///< stress / strength of the mode that broke it (>= 1)
+};
+
+/// Loads of one bond in the last step, on its two end particles. Forces in world frame;
+/// torques about each particle's centre of mass, world frame. Zero for a broken bond.
+struct BondLoads {
+  Vec3 forceOnA = Vec3::Zero();       ///< (unit: N)
+  Vec3 torqueOnA = Vec3::Zero();      ///< (unit: N m)
+  Vec3 forceOnB = Vec3::Zero();       ///< (unit: N)
+  Vec3 torqueOnB = Vec3::Zero();      ///< (unit: N m)
+  double axialForce = 0.0;            ///< N, tension > 0, elastic part (unit: N)
+  double shearForce = 0.0;            ///< |V|, elastic part (unit: N)
+  double torsion = 0.0;               ///< |T|, elastic part (unit: N m)
+  double bendingMoment = 0.0;         ///< largest end |M_b|, elastic part (unit: N m)
+  double strainEnergy = 0.0;          ///< (unit: J)
+};
+
+/// Fixed data of one bond (World::bondInfo).
+struct BondInfo {
+  int particleA = -1;                 ///< particle index of end A
+  int particleB = -1;                 ///< particle index of end B
+  int sphereA = -1;                   ///< sphere index (World::spherePositions) of end A
+  int sphereB = -1;                   ///< sphere index of end B
+  int bondType = -1;                  ///< index into WorldDef::bondTypes
+  bool intact = true;                 ///< false once broken
+  double restLength = 0.0;            ///< L, centre distance at creation (unit: m)
+  double radius = 0.0;                ///< r_b (unit: m)
+  double tensileStrength = 0.0;       ///< this bond's drawn sigma_t,max (unit: Pa)
+  double compressiveStrength = 0.0;   ///< this bond's drawn sigma_c,max (unit: Pa)
+  double shearStrength = 0.0;         ///< this bond's drawn tau_max (unit: Pa)
 };
 
 }  // namespace dem

@@ -199,6 +199,9 @@ std::vector<MaterialPairParams> buildPairParams(const WorldDef& def) {
 std::vector<std::string> validateWorldDef(const WorldDef& def) {
   Problems problems;
   checkFields(def, problems);
+  if (problems.empty()) {
+    for (const std::string& line : checkBondDefs(def)) problems.addLine(line);  // dem/bonds.cpp
+  }
   if (!problems.empty()) throw DefinitionError(problems.joined());
 
   // Every pair of materials that can meet needs its interaction parameters.

@@ -289,7 +289,7 @@ void computeWallForces(WorldState& s) {
       if (par.rollingFriction > 0.0) {
         const Vec3& w = s.angularVelocity[o];
         const Vec3 relW = s.def.applyRollingTorqueToWalls ? Vec3(w - wall.angularVelocity) : w;
-        const Vec3 tau = rollingFrictionTorque(par.rollingFriction, std::abs(r.normalForce), arm.norm(), relW,
+        const Vec3 tau = rollingFrictionTorque(par.rollingFriction, r.elasticNormalForce, arm.norm(), relW,
                                                maxRollingTorque(s, o, relW.norm()));
         s.torque[o] += tau;
         if (s.def.applyRollingTorqueToWalls) {
@@ -306,8 +306,8 @@ void computeWallForces(WorldState& s) {
       normalDamping += r.normalDampingLoss;
       tangentialDamping += r.tangentialDampingLoss;
       friction += r.frictionLoss;
-      maxStiffness = std::max(maxStiffness, r.stiffnessPerMass);
-      maxOverlapRatio = std::max(maxOverlapRatio, contact.overlap / radius);
+      maxStiffness = std::max(maxStiffness, r.normalStiffness * s.invMass[o]);
+      if (contact.overlap > kMaxOverlapRatio * radius) maxOverlapRatio = std::max(maxOverlapRatio, contact.overlap / radius);
       s.wallContacts.push_back(contact);
     }
   }

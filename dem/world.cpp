@@ -35,22 +35,44 @@ Vec3 applyInverseInertia(const WorldState& s, int i, const Vec3& v) {
 bool integrateHalf1(WorldState& s) {
   const double dt = s.dt, halfDt = 0.5 * s.dt;
   const int particleCount = static_cast<int>(s.position.size());
-  double checksum = 0.0;
+  // Raw pointers: the arrays do not alias, and the compiler cannot know it through `s`.
+  Vec3* position = s.position.data();
+  Vec3* velocity = s.velocity.data();
+  Vec3* angularMomentum = s.angularMomentum.data();
+  Vec3* angularVelocity = s.angularVelocity.data();
+  Vec3* force = s.force.data();
+  Vec3* torque = s.torque.data();
+  Quat* orientation = s.orientation.data();
+  Vec3* spherePos = s.spherePos.data();
+  const double* invMass = s.invMass.data();
+  const double* mass = s.mass.data();
+  const double* invInertiaIso = s.invInertiaIso.data();
+  const uint8_t* isotropic = s.isotropic.data();
+  const int* firstSphere = s.firstSphere.data();
+  const Vec3 gravity = s.def.gravity;
+  const bool renormalise = (s.stepCount & 1023) == 0;
+  const bool trackSphereOrientation = s.def.trackSphereOrientation;
+  // Finite check: NaN and infinity propagate through the sum (independent lanes, no long
+  // dependency chain in the loop).
+  Vec3 checksum = Vec3::Zero();
   for (int i = 0; i < particleCount; ++i) {
-    s.velocity[i] += (halfDt * s.invMass[i]) * s.force[i];
-    s.position[i] += dt * s.velocity[i];
-    s.angularMomentum[i] += halfDt * s.torque[i];
-    if (s.isotropic[i]) {
-      s.angularVelocity[i] = s.invInertiaIso[i] * s.angularMomentum[i];
-      const Vec3& w = s.angularVelocity[i];
-      if (w.squaredNorm() > 0.0) {
-        s.orientation[i] = (quatFromRotationVector(dt * w) * s.orientation[i]).normalized();
+    velocity[i] += (halfDt * invMass[i]) * force[i];
+    position[i] += dt * velocity[i];
+    angularMomentum[i] += halfDt * torque[i];
+    if (isotropic[i]) {
+      const Vec3 w = invInertiaIso[i] * angularMomentum[i];
+      angularVelocity[i] = w;
+      // The orientation of a sphere does not enter its dynamics (output only): when tracked,
+      // the exact rotation, renormalised every 1024 steps against round-off drift.
+      if (trackSphereOrientation) {
+        orientation[i] = quatFromRotationVector(dt * w) * orientation[i];
+        if (renormalise) orientation[i].normalize();
       }
-      s.spherePos[s.firstSphere[i]] = s.position[i];
+      spherePos[firstSphere[i]] = position[i];
     } else {
-      const Quat q0 = s.orientation[i];
-      const Vec3& L = s.angularMomentum[i];
-      Vec3 wMid = s.angularVelocity[i];
+      const Quat q0 = orientation[i];
+      const Vec3& L = angularMomentum[i];
+      Vec3 wMid = angularVelocity[i];
       for (int iteration = 0; iteration < 6; ++iteration) {
         const Mat3 r = (quatFromRotationVector(halfDt * wMid) * q0).toRotationMatrix();
         const Vec3 wNext = r * (s.invInertiaBody[i] * (r.transpose() * L));
@@ -58,33 +80,42 @@ bool integrateHalf1(WorldState& s) {
         wMid = wNext;
         if (change <= 1e-28 * (1.0 + wMid.squaredNorm())) break;
       }
-      s.orientation[i] = (quatFromRotationVector(dt * wMid) * q0).normalized();
-      s.angularVelocity[i] = applyInverseInertia(s, i, L);
-      const Mat3 r = s.orientation[i].toRotationMatrix();
-      for (int k = s.firstSphere[i]; k < s.firstSphere[i + 1]; ++k) {
-        s.spherePos[k] = s.position[i] + r * s.sphereLocal[k];
+      orientation[i] = (quatFromRotationVector(dt * wMid) * q0).normalized();
+      angularVelocity[i] = applyInverseInertia(s, i, L);
+      const Mat3 r = orientation[i].toRotationMatrix();
+      for (int k = firstSphere[i]; k < firstSphere[i + 1]; ++k) {
+        spherePos[k] = position[i] + r * s.sphereLocal[k];
       }
     }
     // Forces of this step start from gravity.
-    s.force[i] = s.mass[i] * s.def.gravity;
-    s.torque[i].setZero();
-    checksum += s.position[i].sum() + s.angularVelocity[i].sum();
+    force[i] = mass[i] * gravity;
+    torque[i].setZero();
+    checksum += position[i] + angularVelocity[i];
   }
-  return std::isfinite(checksum);
+  return checksum.allFinite();
 }
 
 // Stage 7: second velocity half step; returns false if the state is no longer finite.
 bool integrateHalf2(WorldState& s) {
   const double halfDt = 0.5 * s.dt;
   const int particleCount = static_cast<int>(s.position.size());
-  double checksum = 0.0;
+  Vec3* velocity = s.velocity.data();
+  Vec3* angularMomentum = s.angularMomentum.data();
+  Vec3* angularVelocity = s.angularVelocity.data();
+  const Vec3* force = s.force.data();
+  const Vec3* torque = s.torque.data();
+  const double* invMass = s.invMass.data();
+  const double* invInertiaIso = s.invInertiaIso.data();
+  const uint8_t* isotropic = s.isotropic.data();
+  Vec3 checksum = Vec3::Zero();
   for (int i = 0; i < particleCount; ++i) {
-    s.velocity[i] += (halfDt * s.invMass[i]) * s.force[i];
-    s.angularMomentum[i] += halfDt * s.torque[i];
-    s.angularVelocity[i] = applyInverseInertia(s, i, s.angularMomentum[i]);
-    checksum += s.position[i].sum() + s.velocity[i].sum() + s.angularVelocity[i].sum();
+    velocity[i] += (halfDt * invMass[i]) * force[i];
+    angularMomentum[i] += halfDt * torque[i];
+    angularVelocity[i] = isotropic[i] ? Vec3(invInertiaIso[i] * angularMomentum[i])
+                                      : applyInverseInertia(s, i, angularMomentum[i]);
+    checksum += velocity[i] + angularVelocity[i];
   }
-  return std::isfinite(checksum);
+  return checksum.allFinite();
 }
 
 }  // namespace
@@ -133,12 +164,17 @@ World::World(const WorldDef& def) : m_state(std::make_unique<WorldState>()) {
       s.maxRadius = std::max(s.maxRadius, tp.sphereRadii[k]);
     }
     s.firstSphere.push_back(static_cast<int>(s.spherePos.size()));
+    if (tp.localSphereCenters.size() != 1) s.allSingleSpheres = false;
   }
 
   // Walls: weld coincident vertices, build edge ids, place at the initial pose.
   for (const WallDef& wd : def.walls) s.walls.push_back(makeWallState(wd));
   updateWallVertices(s);
   s.needRebuild = true;
+
+  // Bonds: explicit and touching pairs, strengths, excluded contact pairs, dt check
+  // against the bonds' critical step (dem/bonds.cpp; throws DefinitionError).
+  createBonds(s);
 }
 
 World::~World() = default;
@@ -181,6 +217,11 @@ uint32_t World::step() {
   t0 = Clock::now();
   computePairForces(s);
   prof.pairForces += secondsSince(t0);
+
+  t0 = Clock::now();
+  applyParticleLoads(s);
+  computeBondForces(s);
+  prof.bondForces += secondsSince(t0);
 
   t0 = Clock::now();
   computeWallForces(s);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "dem/bonds.h"
 #include "dem/contact_force.h"
 #include "dem/types.h"
 
@@ -108,6 +109,7 @@ struct WorldState {
   std::vector<uint8_t> isotropic;    ///< 1: spheres (no orientation needed for w)
   std::vector<int> templateIndex;
   std::vector<int> firstSphere;      ///< per particle + 1 sentinel: spheres [first[i], first[i+1])
+  bool allSingleSpheres = true;      ///< every particle is one sphere: sphere index = particle index
 
   // ---- spheres ----
   std::vector<Vec3> spherePos;       ///< world centre (m)
@@ -121,6 +123,8 @@ struct WorldState {
   std::vector<int> pairStart;        ///< per sphere + 1 sentinel
   std::vector<int> pairOther;        ///< per candidate pair: sphere j
   std::vector<Vec3> pairShear;       ///< per candidate pair: tangential displacement of j rel. i (m)
+  std::vector<double> pairEffRadius; ///< per candidate pair: R* = r_i r_j / (r_i + r_j) (m)
+  std::vector<double> pairEffMass;   ///< per candidate pair: m* of the two owners (kg)
   std::vector<int> scratchStart;     ///< rebuild scratch (kept to avoid allocation)
   std::vector<int> scratchOther;
   std::vector<Vec3> scratchShear;
@@ -148,6 +152,13 @@ struct WorldState {
   bool needRebuild = true;
 
   std::vector<WallState> walls;
+
+  // ---- bonds (dem/bonds.h) and external loads ----
+  BondTable bonds;
+  /// per particle, or empty when no load was set: constant external force (N, world) and
+  /// torque about the COM (N m, world) added every step (World::setParticleLoad)
+  std::vector<Vec3> loadForce;
+  std::vector<Vec3> loadTorque;
 
   // ---- counters of the last step and accumulated energy ----
   int pairContactCount = 0;

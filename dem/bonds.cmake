@@ -1,0 +1,5 @@
+# Bonded-particle models (Timoshenko beam and parallel bond) and the internode builder.
+target_sources(agridem_dem PRIVATE
+  ${CMAKE_CURRENT_LIST_DIR}/bonds.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/specimen.cpp
+)

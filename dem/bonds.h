@@ -1,0 +1,119 @@
+// Bonds between particles (model.md §5; docs/bonds.md): the bond table, creation from the
+// defs, the two bond laws behind one stage function, the break test and the bonds' critical
+// time step. Internal to dem/ (World's facade gives read-only views).
+//
+// Two laws, one interface (BondLaw):
+//  * TimoshenkoBeam (default): a Timoshenko beam element between the two attachment points
+//    (Brown, Chen & Ooi 2014). Forces and moments come from the TOTAL deformation measured
+//    from the state at creation in a co-rotated element frame (Crisfield 1990; Battini &
+//    Pacoste 2002): the frame's x axis is the current chord, its y and z axes follow the mean
+//    rotation of the two ends. The element's 6 deformation modes are then the stretch and the
+//    two end rotations relative to that frame, so the bond is exact under any rigid motion.
+//  * ParallelBond: the incremental parallel bond of Potyondy & Cundall (2004), as in EDEM and
+//    PFC: normal force from the total stretch, shear force and bending / twisting moments
+//    accumulated from increments and re-projected onto the current bond plane each step.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "dem/types.h"
+
+namespace dem {
+
+struct WorldState;  // dem/world_state.h
+
+/// State of one bond.
+enum class BondState : uint8_t { Intact, Broken };
+
+/// Every bond of the World, SoA; all arrays are per bond, parallel, in creation order
+/// (explicit WorldDef::bonds first, then the touching pairs found at creation, sorted by
+/// particle pair). Broken bonds stay in the table with state Broken.
+struct BondTable {
+  std::vector<int> particleA;          ///< particle index of end A
+  std::vector<int> particleB;          ///< particle index of end B
+  std::vector<int> sphereA;            ///< sphere index of end A (attachment sphere)
+  std::vector<int> sphereB;            ///< sphere index of end B
+  std::vector<int> type;               ///< index into WorldDef::bondTypes
+  std::vector<BondState> state;
+  std::vector<Vec3> localAttachA;      ///< attachment point rel. A's COM (unit: m, A's body frame)
+  std::vector<Vec3> localAttachB;      ///< attachment point rel. B's COM (unit: m, B's body frame)
+  /// Bond frame at creation (x along A -> B) expressed in each end's body frame: the frame
+  /// carried by end A is orientation[A] * localFrameA (equal for both ends at creation).
+  std::vector<Quat> localFrameA;
+  std::vector<Quat> localFrameB;
+  std::vector<double> restLength;      ///< L (unit: m)
+  std::vector<double> radius;          ///< r_b (unit: m)
+  std::vector<double> contactFraction; ///< r_A / (r_A + r_B): where the parallel bond acts on the chord
+  /// Stiffnesses. TimoshenkoBeam: {k1 axial N/m, k2 shear N/m, k3 coupling N, k4 torsion N m,
+  /// k5 bending near end N m, k6 bending far end N m}. ParallelBond: {k_n A N/m, k_s A N/m,
+  /// 0, k_s J N m, k_n I N m, 0}.
+  std::vector<std::array<double, 6>> stiffness;
+  std::vector<double> tensileStrength;     ///< drawn sigma_t,max (unit: Pa)
+  std::vector<double> compressiveStrength; ///< drawn sigma_c,max (unit: Pa)
+  std::vector<double> shearStrength;       ///< drawn tau_max (unit: Pa)
+  // ParallelBond history (unused by TimoshenkoBeam):
+  std::vector<Vec3> shearForce;        ///< elastic shear force on B (unit: N, world, in the bond plane)
+  std::vector<Vec3> bendingMoment;     ///< elastic bending moment on B (unit: N m, world, in the plane)
+  std::vector<double> twistMoment;     ///< elastic twisting moment on B along the normal (unit: N m)
+  std::vector<Vec3> lastNormal;        ///< unit normal A -> B of the last step (world)
+  // Output of the last step:
+  std::vector<BondLoads> loads;
+  std::vector<BondBrokenEvent> events;   ///< bonds broken in the last step
+  std::vector<BondBrokenEvent> history;  ///< every break since creation
+  int intactCount = 0;
+  /// per particle: largest eigenvalue of the body-frame inverse inertia of a clump (1/(kg m^2)),
+  /// 0 for spheres (they use invInertiaIso)
+  std::vector<double> clumpInverseInertia;
+  double criticalTimeStep = 0.0;         ///< bondCriticalTimeStep at creation (unit: s); 0: no bonds
+  int criticalBond = -1;                 ///< the bond that sets it
+};
+
+/// Field checks of the bond defs (bond types, rules, explicit bonds) as "item: field = value:
+/// rule" lines; empty when fine. Called by validateWorldDef.
+std::vector<std::string> checkBondDefs(const WorldDef& def);
+
+/// Creates the bond table of `s` from s.def (particles and spheres already placed): explicit
+/// bonds, then touching pairs if def.bondTouchingSpheres; draws the strengths; fills
+/// s.excludedPairs; checks dt against the bonds' critical step. Throws DefinitionError.
+void createBonds(WorldState& s);
+
+/// Stage "bondForces": forces and moments of every intact bond on its two particles (added
+/// to s.force / s.torque), energy terms, break test and events. Called by World::step
+/// between computePairForces and computeWallForces.
+void computeBondForces(WorldState& s);
+
+/// Adds the external loads of World::setParticleLoad to s.force / s.torque (part of the
+/// bondForces stage).
+void applyParticleLoads(WorldState& s);
+
+/// Critical time step of the bonds (unit: s): 2 / omega_max over the bond elements, each
+/// with the 12x12 stiffness of its law and lumped end masses and rotational inertias shared
+/// among the bonds of each particle (Irons' element bound: the assembled system's highest
+/// frequency is below the highest element frequency), reduced for damping by
+/// sqrt(1 + zeta^2) - zeta. 1e300 without bonds. `limitingBond` gets the bond index.
+double bondCriticalTimeStep(const WorldState& s, int* limitingBond = nullptr);
+
+/// The 12x12 stiffness of a bond in its local frame (x along the bond), DOFs ordered
+/// (u_A, v_A, w_A, theta_xA, theta_yA, theta_zA, u_B, ..., theta_zB): the Timoshenko element
+/// matrix (with K[7,5] = -k3, the corrected sign; verification.md §0.4), or the parallel
+/// bond's (shear acting at the contact point at fraction `contactFraction` of L from A).
+Eigen::Matrix<double, 12, 12> bondLocalStiffness(BondLaw law, const std::array<double, 6>& k,
+                                                 double restLength, double contactFraction);
+
+/// Stiffnesses of a bond (see BondTable::stiffness) of type `t`, length L and radius r_b.
+std::array<double, 6> bondStiffness(const BondTypeDef& t, double restLength, double bondRadius);
+
+/// Shear coefficient of a solid circle, Cowper (1966): kappa = 6(1+nu)/(7+6nu).
+inline double cowperShearCoefficient(double poissonRatio) {
+  return 6.0 * (1.0 + poissonRatio) / (7.0 + 6.0 * poissonRatio);
+}
+
+/// Rotation vector (unit: rad) of a unit quaternion, the shorter of the two rotations.
+Vec3 rotationVectorFromQuat(const Quat& q);
+
+}  // namespace dem

@@ -1,0 +1,10 @@
+# Bond laws, breakage and the internode builder (dem/bonds.cpp, dem/specimen.cpp).
+list(APPEND AGRIDEM_DEM_TEST_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/bonds_test.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/specimen_test.cpp
+)
+# The 100 000-step internode at rest takes about 20 s: its own target, label "slow".
+agridem_add_test(dem_bonds_slow_tests
+  SOURCES ${CMAKE_CURRENT_LIST_DIR}/bonds_slow_test.cpp
+  LIBS agridem::dem
+  LABELS slow)
