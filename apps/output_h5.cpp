@@ -1,0 +1,363 @@
+// HDF5 result writer: one extendible dataset per field, chunked along the first (time or
+// frame) axis, flushed after every append.
+#include "apps/output_h5.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+#include <H5Cpp.h>
+
+namespace app {
+namespace {
+
+// Turns HDF5's exceptions into OutputError with the file name.
+template <typename F>
+auto guarded(const std::string& path, const char* what, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const H5::Exception& e) {
+    throw OutputError(path + ": " + what + ": " + e.getDetailMsg());
+  }
+}
+
+// A dataset that grows along its first axis; each row has the shape `rowShape`.
+class Extendible {
+ public:
+  Extendible() = default;
+  Extendible(H5::Group& group, const std::string& name, const H5::PredType& type,
+             std::vector<hsize_t> rowShape, hsize_t chunkRows)
+      : m_rowShape(std::move(rowShape)), m_type(&type) {
+    std::vector<hsize_t> dims{0}, maxDims{H5S_UNLIMITED}, chunk{chunkRows};
+    for (hsize_t d : m_rowShape) {
+      dims.push_back(d);
+      maxDims.push_back(d);
+      chunk.push_back(std::max<hsize_t>(d, 1));
+    }
+    H5::DataSpace space(static_cast<int>(dims.size()), dims.data(), maxDims.data());
+    H5::DSetCreatPropList props;
+    props.setChunk(static_cast<int>(chunk.size()), chunk.data());
+    m_set = group.createDataSet(name, type, space, props);
+  }
+  // Appends one row of `count` values (count = product of rowShape).
+  void append(const void* data) {
+    std::vector<hsize_t> dims{m_rows + 1};
+    for (hsize_t d : m_rowShape) dims.push_back(d);
+    m_set.extend(dims.data());
+    H5::DataSpace file = m_set.getSpace();
+    std::vector<hsize_t> start(dims.size(), 0), count = dims;
+    start[0] = m_rows;
+    count[0] = 1;
+    file.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
+    H5::DataSpace mem(static_cast<int>(count.size()), count.data());
+    bool empty = false;
+    for (hsize_t d : m_rowShape) empty = empty || d == 0;
+    if (!empty) m_set.write(data, *m_type, mem, file);
+    ++m_rows;
+  }
+  hsize_t rows() const { return m_rows; }
+
+ private:
+  H5::DataSet m_set;
+  std::vector<hsize_t> m_rowShape;
+  const H5::PredType* m_type = nullptr;
+  hsize_t m_rows = 0;
+};
+
+template <typename T>
+void writeFixed(H5::Group& g, const std::string& name, const H5::PredType& type, const std::vector<T>& data,
+                std::vector<hsize_t> dims) {
+  H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
+  H5::DataSet ds = g.createDataSet(name, type, space);
+  if (!data.empty()) ds.write(data.data(), type);
+}
+
+void writeStrings(H5::Group& g, const std::string& name, const std::vector<std::string>& strings) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  const hsize_t n = strings.size();
+  H5::DataSpace space(1, &n);
+  H5::DataSet ds = g.createDataSet(name, type, space);
+  std::vector<const char*> ptrs;
+  for (const std::string& s : strings) ptrs.push_back(s.c_str());
+  if (!ptrs.empty()) ds.write(ptrs.data(), type);
+}
+
+void setStringAttr(H5::H5Object& obj, const std::string& name, const std::string& value) {
+  H5::StrType type(H5::PredType::C_S1, H5T_VARIABLE);
+  if (obj.attrExists(name)) obj.removeAttr(name);
+  H5::Attribute a = obj.createAttribute(name, type, H5::DataSpace(H5S_SCALAR));
+  const char* p = value.c_str();
+  a.write(type, &p);
+}
+
+void setIntAttr(H5::H5Object& obj, const std::string& name, int value) {
+  H5::Attribute a = obj.createAttribute(name, H5::PredType::NATIVE_INT, H5::DataSpace(H5S_SCALAR));
+  a.write(H5::PredType::NATIVE_INT, &value);
+}
+
+std::vector<double> flat(const std::vector<dem::Vec3>& v) {
+  std::vector<double> out;
+  out.reserve(v.size() * 3);
+  for (const dem::Vec3& x : v) out.insert(out.end(), {x.x(), x.y(), x.z()});
+  return out;
+}
+// Quaternions as (w, x, y, z).
+std::vector<double> flat(const std::vector<dem::Quat>& v) {
+  std::vector<double> out;
+  out.reserve(v.size() * 4);
+  for (const dem::Quat& q : v) out.insert(out.end(), {q.w(), q.x(), q.y(), q.z()});
+  return out;
+}
+
+}  // namespace
+
+struct ResultWriter::Impl {
+  std::string path;
+  H5::H5File file;
+  bool particles = true;
+  bool bonds = true;
+  size_t bodyCount = 0;
+  size_t particleCount = 0, sphereCount = 0, bondCount = 0;
+  std::vector<size_t> vertexCounts;
+  // series
+  Extendible time, residual, bondsBroken, steps;
+  std::vector<Extendible> energy;
+  struct BodySeries {
+    Extendible position, orientation, velocity, angularVelocity, force, torque, drive;
+  };
+  std::vector<BodySeries> bodies;
+  // frames
+  Extendible frameTime, pPos, pOri, pVel, pAng, sPos, bIntact, bTime, bMode;
+  std::vector<Extendible> bodyVertices;
+  int64_t frames = 0, rows = 0;
+
+  void flush() { file.flush(H5F_SCOPE_GLOBAL); }
+};
+
+ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds)
+    : m_impl(std::make_unique<Impl>()) {
+  Impl& m = *m_impl;
+  m.path = path;
+  m.particles = writeParticles;
+  m.bonds = writeBonds;
+  guarded(path, "cannot create the result file", [&] {
+    H5::Exception::dontPrint();
+    m.file = H5::H5File(path, H5F_ACC_TRUNC);
+    H5::Group root = m.file.openGroup("/");
+    setIntAttr(root, "schema_version", kResultSchemaVersion);
+    setStringAttr(root, "scenario_name", layout.scenarioName);
+    setStringAttr(root, "status", "running");
+    // The scenario as read, every file.
+    H5::Group scen = m.file.createGroup("/scenario");
+    std::vector<std::string> names, texts;
+    for (const auto& [n, t] : layout.sources) {
+      names.push_back(n);
+      texts.push_back(t);
+    }
+    writeStrings(scen, "files", names);
+    writeStrings(scen, "texts", texts);
+    // Bodies: meshes and time series.
+    H5::Group bodies = m.file.createGroup("/bodies");
+    H5::Group series = m.file.createGroup("/series");
+    H5::Group sbodies = series.createGroup("bodies");
+    m.bodyCount = layout.bodies.size();
+    for (const BodyLayout& b : layout.bodies) {
+      H5::Group g = bodies.createGroup(b.name);
+      setStringAttr(g, "motion", b.motion);
+      std::vector<int32_t> tri;
+      for (const auto& t : b.triangles) tri.insert(tri.end(), {t[0], t[1], t[2]});
+      writeFixed(g, "vertices", H5::PredType::NATIVE_DOUBLE, flat(b.vertices), {b.vertices.size(), 3});
+      writeFixed(g, "triangles", H5::PredType::NATIVE_INT32, tri, {b.triangles.size(), 3});
+      m.vertexCounts.push_back(b.vertices.size());
+      H5::Group s = sbodies.createGroup(b.name);
+      const auto& D = H5::PredType::NATIVE_DOUBLE;
+      m.bodies.push_back({Extendible(s, "position", D, {3}, 256), Extendible(s, "orientation", D, {4}, 256),
+                          Extendible(s, "velocity", D, {3}, 256), Extendible(s, "angular_velocity", D, {3}, 256),
+                          Extendible(s, "force", D, {3}, 256), Extendible(s, "torque", D, {3}, 256),
+                          Extendible(s, "drive_displacement", D, {3}, 256)});
+    }
+    m.time = Extendible(series, "time", H5::PredType::NATIVE_DOUBLE, {}, 1024);
+    m.steps = Extendible(series, "steps", H5::PredType::NATIVE_INT64, {}, 1024);
+    m.bondsBroken = Extendible(series, "bonds_broken", H5::PredType::NATIVE_INT64, {}, 1024);
+    H5::Group en = series.createGroup("energy");
+    for (const std::string& term : layout.energyTerms)
+      m.energy.push_back(Extendible(en, term, H5::PredType::NATIVE_DOUBLE, {}, 1024));
+    m.residual = Extendible(en, "residual", H5::PredType::NATIVE_DOUBLE, {}, 1024);
+    // Particles, spheres, bonds: fixed data.
+    H5::Group parts = m.file.createGroup("/particles");
+    m.particleCount = layout.particleId.size();
+    m.sphereCount = layout.sphereRadius.size();
+    writeFixed(parts, "id", H5::PredType::NATIVE_INT64, layout.particleId, {m.particleCount});
+    writeFixed(parts, "type", H5::PredType::NATIVE_INT32, layout.particleType, {m.particleCount});
+    writeFixed(parts, "radius", H5::PredType::NATIVE_DOUBLE, layout.particleRadius, {m.particleCount});
+    writeStrings(parts, "type_names", layout.templateNames);
+    writeFixed(parts, "sphere_particle", H5::PredType::NATIVE_INT32, layout.sphereParticle, {m.sphereCount});
+    writeFixed(parts, "sphere_radius", H5::PredType::NATIVE_DOUBLE, layout.sphereRadius, {m.sphereCount});
+    std::vector<int32_t> sphereType;
+    for (int32_t p : layout.sphereParticle) sphereType.push_back(layout.particleType[static_cast<size_t>(p)]);
+    writeFixed(parts, "sphere_type", H5::PredType::NATIVE_INT32, sphereType, {m.sphereCount});
+    H5::Group bonds = m.file.createGroup("/bonds");
+    m.bondCount = layout.bondEnds.size();
+    std::vector<int32_t> ends;
+    for (const auto& e : layout.bondEnds) ends.insert(ends.end(), {e[0], e[1]});
+    writeFixed(bonds, "ends", H5::PredType::NATIVE_INT32, ends, {m.bondCount, 2});
+    writeFixed(bonds, "type", H5::PredType::NATIVE_INT32, layout.bondType, {m.bondCount});
+    writeStrings(bonds, "type_names", layout.bondTypeNames);
+    // Frames.
+    H5::Group fr = m.file.createGroup("/frames");
+    const auto& D = H5::PredType::NATIVE_DOUBLE;
+    m.frameTime = Extendible(fr, "time", D, {}, 64);
+    if (m.particles) {
+      m.pPos = Extendible(fr, "particle_position", D, {m.particleCount, 3}, 1);
+      m.pOri = Extendible(fr, "particle_orientation", D, {m.particleCount, 4}, 1);
+      m.pVel = Extendible(fr, "particle_velocity", D, {m.particleCount, 3}, 1);
+      m.pAng = Extendible(fr, "particle_angular_velocity", D, {m.particleCount, 3}, 1);
+      m.sPos = Extendible(fr, "sphere_position", D, {m.sphereCount, 3}, 1);
+    }
+    if (m.bonds) {
+      m.bIntact = Extendible(fr, "bond_intact", H5::PredType::NATIVE_UINT8, {m.bondCount}, 1);
+      m.bTime = Extendible(fr, "bond_break_time", D, {m.bondCount}, 1);
+      m.bMode = Extendible(fr, "bond_break_mode", H5::PredType::NATIVE_INT8, {m.bondCount}, 1);
+    }
+    H5::Group fb = fr.createGroup("bodies");
+    for (size_t i = 0; i < layout.bodies.size(); ++i)
+      m.bodyVertices.push_back(Extendible(fb, layout.bodies[i].name, D, {m.vertexCounts[i], 3}, 1));
+    m.flush();
+  });
+}
+
+ResultWriter::~ResultWriter() = default;
+
+void ResultWriter::appendSeries(const SeriesRow& row) {
+  Impl& m = *m_impl;
+  guarded(m.path, "cannot write the time series", [&] {
+    m.time.append(&row.time);
+    m.steps.append(&row.steps);
+    m.bondsBroken.append(&row.bondsBroken);
+    for (size_t i = 0; i < m.energy.size() && i < row.energy.size(); ++i) m.energy[i].append(&row.energy[i]);
+    m.residual.append(&row.energyResidual);
+    for (size_t b = 0; b < m.bodyCount; ++b) {
+      auto put3 = [](Extendible& e, const dem::Vec3& v) {
+        const double d[3] = {v.x(), v.y(), v.z()};
+        e.append(d);
+      };
+      put3(m.bodies[b].position, row.position[b]);
+      const dem::Quat& q = row.orientation[b];
+      const double qd[4] = {q.w(), q.x(), q.y(), q.z()};
+      m.bodies[b].orientation.append(qd);
+      put3(m.bodies[b].velocity, row.velocity[b]);
+      put3(m.bodies[b].angularVelocity, row.angularVelocity[b]);
+      put3(m.bodies[b].force, row.force[b]);
+      put3(m.bodies[b].torque, row.torque[b]);
+      put3(m.bodies[b].drive, row.driveDisplacement[b]);
+    }
+    ++m.rows;
+    m.flush();
+  });
+}
+
+void ResultWriter::appendFrame(const FrameData& f) {
+  Impl& m = *m_impl;
+  guarded(m.path, "cannot write a frame", [&] {
+    m.frameTime.append(&f.time);
+    if (m.particles) {
+      m.pPos.append(flat(f.particlePosition).data());
+      m.pOri.append(flat(f.particleOrientation).data());
+      m.pVel.append(flat(f.particleVelocity).data());
+      m.pAng.append(flat(f.particleAngularVelocity).data());
+      m.sPos.append(flat(f.spherePosition).data());
+    }
+    if (m.bonds) {
+      m.bIntact.append(f.bondIntact.data());
+      m.bTime.append(f.bondBreakTime.data());
+      m.bMode.append(f.bondBreakMode.data());
+    }
+    for (size_t b = 0; b < m.bodyVertices.size(); ++b) m.bodyVertices[b].append(flat(f.bodyVertices[b]).data());
+    ++m.frames;
+    m.flush();
+  });
+}
+
+void ResultWriter::setStatus(const std::string& status) {
+  Impl& m = *m_impl;
+  guarded(m.path, "cannot write the status", [&] {
+    H5::Group root = m.file.openGroup("/");
+    setStringAttr(root, "status", status);
+    m.flush();
+  });
+}
+
+int64_t ResultWriter::frameCount() const { return m_impl->frames; }
+int64_t ResultWriter::seriesCount() const { return m_impl->rows; }
+
+std::vector<double> readResultSeries(const std::string& path, const std::string& dataset) {
+  return guarded(path, ("cannot read " + dataset).c_str(), [&] {
+    H5::Exception::dontPrint();
+    H5::H5File file(path, H5F_ACC_RDONLY);
+    H5::DataSet ds = file.openDataSet(dataset);
+    const hssize_t n = ds.getSpace().getSimpleExtentNpoints();
+    std::vector<double> out(static_cast<size_t>(n));
+    if (n > 0) ds.read(out.data(), H5::PredType::NATIVE_DOUBLE);
+    return out;
+  });
+}
+
+std::string readResultAttribute(const std::string& path, const std::string& name) {
+  return guarded(path, ("cannot read attribute " + name).c_str(), [&] {
+    H5::Exception::dontPrint();
+    H5::H5File file(path, H5F_ACC_RDONLY);
+    H5::Group root = file.openGroup("/");
+    if (!root.attrExists(name)) return std::string();
+    H5::Attribute a = root.openAttribute(name);
+    if (a.getTypeClass() == H5T_INTEGER) {
+      int v = 0;
+      a.read(H5::PredType::NATIVE_INT, &v);
+      return std::to_string(v);
+    }
+    std::string out;
+    a.read(a.getStrType(), out);
+    return out;
+  });
+}
+
+std::string describeResultFile(const std::string& path) {
+  return guarded(path, "cannot read the result file", [&] {
+    H5::Exception::dontPrint();
+    H5::H5File file(path, H5F_ACC_RDONLY);
+    std::ostringstream out;
+    out << "file:            " << path << "\n";
+    out << "schema_version:  " << readResultAttribute(path, "schema_version") << "\n";
+    out << "scenario:        " << readResultAttribute(path, "scenario_name") << "\n";
+    out << "status:          " << readResultAttribute(path, "status") << "\n";
+    auto count = [&](const std::string& ds) -> hssize_t {
+      if (!file.nameExists(ds)) return -1;
+      return file.openDataSet(ds).getSpace().getSimpleExtentNpoints();
+    };
+    const std::vector<double> t = readResultSeries(path, "/series/time");
+    out << "series rows:     " << t.size();
+    if (!t.empty()) out << " (t = " << t.front() << " .. " << t.back() << " s)";
+    out << "\n";
+    const std::vector<double> ft = readResultSeries(path, "/frames/time");
+    out << "frames:          " << ft.size();
+    if (!ft.empty()) out << " (t = " << ft.front() << " .. " << ft.back() << " s)";
+    out << "\n";
+    out << "particles:       " << count("/particles/id") << "\n";
+    out << "spheres:         " << count("/particles/sphere_radius") << "\n";
+    out << "bonds:           " << std::max<hssize_t>(0, count("/bonds/type")) << "\n";
+    H5::Group bodies = file.openGroup("/bodies");
+    out << "bodies:         ";
+    for (hsize_t i = 0; i < bodies.getNumObjs(); ++i) out << " " << bodies.getObjnameByIdx(i);
+    out << "\n";
+    if (file.nameExists("/series/bonds_broken")) {
+      std::vector<double> b = readResultSeries(path, "/series/bonds_broken");
+      out << "bonds broken:    " << (b.empty() ? 0.0 : b.back()) << "\n";
+    }
+    if (file.nameExists("/series/energy/residual")) {
+      std::vector<double> r = readResultSeries(path, "/series/energy/residual");
+      if (!r.empty()) out << "energy residual: " << r.back() << " J (last row)\n";
+    }
+    return out.str();
+  });
+}
+
+}  // namespace app

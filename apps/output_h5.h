@@ -1,0 +1,119 @@
+// The HDF5 result file of a run (layout: docs/output.md). Written as the run goes: every
+// append is followed by a flush, so a run that dies leaves a readable file up to its last
+// output. HDF5 types stay in output_h5.cpp.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <utility>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/math.h"
+
+namespace app {
+
+/// Schema version of the result file, root attribute `schema_version`. Bump on any change of
+/// the layout in docs/output.md.
+inline constexpr int kResultSchemaVersion = 1;
+
+/// Thrown when the result file cannot be created or written (path and HDF5 message).
+class OutputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A machine part as it appears in the file: name and mesh in the part frame.
+struct BodyLayout {
+  std::string name;
+  std::string motion;                          ///< "static", "kinematic" or "dynamic"
+  std::vector<dem::Vec3> vertices;             ///< (unit: m, part frame)
+  std::vector<std::array<int, 3>> triangles;   ///< indices into vertices
+};
+
+/// What is fixed for the whole run: created with the file.
+struct ResultLayout {
+  std::string scenarioName;
+  std::vector<std::pair<std::string, std::string>> sources;  ///< scenario files (name, text)
+  std::vector<BodyLayout> bodies;
+  std::vector<std::string> energyTerms;        ///< names of the ledger terms, in row order
+  // Particles (fixed count for the run) and their spheres.
+  std::vector<int64_t> particleId;             ///< stable id (tag) per particle
+  std::vector<int32_t> particleType;           ///< template index per particle
+  std::vector<double> particleRadius;          ///< bounding radius per particle (unit: m)
+  std::vector<std::string> templateNames;      ///< by template index
+  std::vector<int32_t> sphereParticle;         ///< owning particle per sphere
+  std::vector<double> sphereRadius;            ///< per sphere (unit: m)
+  // Bonds.
+  std::vector<std::array<int32_t, 2>> bondEnds;  ///< particle indices
+  std::vector<int32_t> bondType;               ///< index into bondTypeNames
+  std::vector<std::string> bondTypeNames;
+};
+
+/// One row of the time series.
+struct SeriesRow {
+  double time = 0.0;                           ///< (unit: s)
+  /// Per body, in layout order.
+  std::vector<dem::Vec3> position;             ///< part frame origin (unit: m, world)
+  std::vector<dem::Quat> orientation;          ///< part frame -> world
+  std::vector<dem::Vec3> velocity;             ///< of the centre of mass (unit: m/s)
+  std::vector<dem::Vec3> angularVelocity;      ///< (unit: rad/s)
+  std::vector<dem::Vec3> force;                ///< of the particles on the body (unit: N)
+  std::vector<dem::Vec3> torque;               ///< about the centre of mass (unit: N m)
+  std::vector<dem::Vec3> driveDisplacement;    ///< kinematic drive travel (unit: m)
+  std::vector<double> energy;                  ///< per ledger term (unit: J), layout order
+  double energyResidual = 0.0;                 ///< ledger residual (unit: J)
+  int64_t bondsBroken = 0;                     ///< so far
+  int64_t steps = 0;
+};
+
+/// One output frame: particle, sphere, bond and mesh states.
+struct FrameData {
+  double time = 0.0;                           ///< (unit: s)
+  std::vector<dem::Vec3> particlePosition;     ///< centre of mass (unit: m)
+  std::vector<dem::Quat> particleOrientation;
+  std::vector<dem::Vec3> particleVelocity;     ///< (unit: m/s)
+  std::vector<dem::Vec3> particleAngularVelocity;  ///< (unit: rad/s)
+  std::vector<dem::Vec3> spherePosition;       ///< (unit: m)
+  std::vector<uint8_t> bondIntact;             ///< 1 intact, 0 broken, per bond
+  std::vector<double> bondBreakTime;           ///< (unit: s), NaN while intact
+  std::vector<int8_t> bondBreakMode;           ///< 0 intact, 1 tension, 2 compression, 3 shear
+  std::vector<std::vector<dem::Vec3>> bodyVertices;  ///< per body, world positions (unit: m)
+};
+
+/// The result file. Not copyable.
+class ResultWriter {
+ public:
+  /// Creates `path` (truncating) and writes the fixed layout. Throws OutputError.
+  ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds);
+  ~ResultWriter();
+  ResultWriter(const ResultWriter&) = delete;
+  ResultWriter& operator=(const ResultWriter&) = delete;
+
+  /// Appends one row to the time series and flushes. Throws OutputError.
+  void appendSeries(const SeriesRow& row);
+  /// Appends one frame and flushes. Throws OutputError.
+  void appendFrame(const FrameData& frame);
+  /// Sets the root attribute `status` ("running", "completed", "interrupted", "failed: ...")
+  /// and flushes.
+  void setStatus(const std::string& status);
+  /// Frames and series rows written so far.
+  int64_t frameCount() const;
+  int64_t seriesCount() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> m_impl;
+};
+
+/// What `agridem info` prints: a summary of a result file. Throws OutputError.
+std::string describeResultFile(const std::string& path);
+
+/// Reads a 1-D double dataset (e.g. "/series/time") of a result file, for tests and tools.
+std::vector<double> readResultSeries(const std::string& path, const std::string& dataset);
+/// Reads a string attribute of the root group (e.g. "status"); empty when missing.
+std::string readResultAttribute(const std::string& path, const std::string& name);
+
+}  // namespace app

@@ -1,0 +1,62 @@
+// Runs a ScenarioDef: builds the dem::World and the machine::Machine, couples them step by
+// step, measures the test's quantities, and writes the output folder (docs/output.md).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <iosfwd>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "apps/scenario.h"
+
+namespace app {
+
+/// Exit codes of `agridem` (docs/cli.md).
+enum ExitCode : int {
+  kExitOk = 0,                ///< the run (or check) finished
+  kExitInternal = 1,          ///< an unexpected error (a bug): the message says where
+  kExitUsage = 2,             ///< bad command line
+  kExitInvalidInput = 3,      ///< the scenario or a mesh is invalid; nothing was written
+  kExitNumerical = 4,         ///< numerical trouble (dem StepStatus) stopped the run; output kept
+  kExitOutput = 5,            ///< the output could not be written
+  kExitInterrupted = 130,     ///< stopped by Ctrl-C (SIGINT) or SIGTERM; output kept
+};
+
+/// Options of a run beyond the scenario.
+struct RunOptions {
+  std::string outputDir;                      ///< empty: results/<scenario name>
+  std::optional<double> loadingSpeedup;       ///< overrides solver.loading_speedup (1: real rate)
+  std::optional<int64_t> maxSteps;            ///< stop after this many steps (smoke tests)
+  std::optional<double> duration;             ///< overrides solver.duration (unit: s)
+  int threads = 1;                            ///< requested worker threads
+  bool progressOnTerminal = false;            ///< one updating line (true) or plain lines
+  bool quiet = false;                         ///< no progress at all
+  std::ostream* log = nullptr;                ///< progress and messages; nullptr: std::cerr
+  const std::atomic<bool>* stopRequested = nullptr;  ///< checked between steps
+};
+
+/// What a run did.
+struct RunReport {
+  int exitCode = kExitOk;
+  std::string message;          ///< why it stopped, for the user
+  std::string outputDir;
+  std::string resultFile;       ///< the .h5 file
+  int64_t steps = 0;
+  double simulatedTime = 0.0;   ///< (unit: s)
+};
+
+/// What `agridem check` prints after a successful validation: counts, time step, parts.
+/// Builds the World and the Machine (so the DEM's and the machine's own checks run too).
+/// Throws ScenarioError (all problems) on invalid input.
+std::string checkScenario(const ScenarioDef& def);
+
+/// Runs the scenario. Invalid input (found while building) throws ScenarioError before any
+/// output exists; everything after that is reported in RunReport::exitCode.
+RunReport runScenario(const ScenarioDef& def, const RunOptions& options);
+
+/// The keys summary.json has for every run, and per test kind (docs/output.md).
+std::vector<std::string> summaryKeys(TestKind kind);
+
+}  // namespace app

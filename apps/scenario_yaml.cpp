@@ -1,0 +1,609 @@
+// Scenario loader: walks the YamlNode tree with a reader that records every key it knows, so
+// that what is left over is reported as unknown (with the nearest known key).
+#include "apps/scenario_yaml.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <sstream>
+
+#include "apps/units.h"
+#include "apps/map_reader.h"
+#include "apps/yaml_tree.h"
+#include "machine/mesh_import.h"
+
+namespace app {
+
+ScenarioError::ScenarioError(std::vector<std::string> problems)
+    : std::runtime_error([&problems] {
+        std::string all;
+        for (const std::string& p : problems) all += (all.empty() ? "" : "\n") + p;
+        return all;
+      }()),
+      m_problems(std::move(problems)) {}
+
+int ScenarioDef::materialIndex(const std::string& n) const {
+  for (size_t i = 0; i < materials.size(); ++i)
+    if (materials[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+int ScenarioDef::templateIndex(const std::string& n) const {
+  for (size_t i = 0; i < templates.size(); ++i)
+    if (templates[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+int ScenarioDef::partIndex(const std::string& n) const {
+  for (size_t i = 0; i < parts.size(); ++i)
+    if (parts[i].name == n) return static_cast<int>(i);
+  return -1;
+}
+
+int editDistance(const std::string& a, const std::string& b) {
+  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
+  for (size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = static_cast<int>(i);
+    for (size_t j = 1; j <= b.size(); ++j)
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace yaml_detail;
+
+// (file, line) of a message "file:line: ...", for sorting.
+std::pair<std::string, int> lineKey(const std::string& message) {
+  const size_t colon = message.find(':');
+  if (colon == std::string::npos) return {message, 0};
+  const size_t next = message.find(':', colon + 1);
+  int line = 0;
+  try {
+    line = std::stoi(message.substr(colon + 1, next - colon - 1));
+  } catch (const std::exception&) {
+    line = 0;
+  }
+  return {message.substr(0, colon), line};
+}
+
+// The whole schema (docs/scenarios.md).
+class ScenarioParser {
+ public:
+  ScenarioParser(const YamlDocument& doc, std::string baseDir, const LoadOptions& options)
+      : m_doc(doc), m_baseDir(std::move(baseDir)), m_options(options) {}
+
+  ScenarioDef parse(std::vector<std::string>& problems) {
+    m_problems.list = problems;
+    MapReader root(m_doc.root, "", m_problems);
+    m_def.sources = m_doc.sources;
+    m_def.name = root.string("name", false).value_or("");
+    m_def.description = root.string("description", false).value_or("");
+    root.get("include");  // handled by the tree loader
+    parseMaterials(root.require("materials"));
+    parseContact(root.map("contact", false));
+    parseTemplates(root.get("templates"));
+    parseSpecimen(root.map("specimen", true));
+    parseBondTypes(root.get("bond_types"));
+    parseBonds(root.map("bonds", false));
+    parseParts(root.get("parts"));
+    parseSolver(root.map("solver", true));
+    parseOutput(root.map("output", false));
+    parseTest(root.map("test", false));
+    root.finish();
+    crossCheck();
+    if (m_options.checkMeshes) checkMeshes();
+    // In file order: by file, then line (stable, so one line's problems keep their order).
+    std::stable_sort(m_problems.list.begin(), m_problems.list.end(), [](const std::string& a, const std::string& b) {
+      return lineKey(a) < lineKey(b);
+    });
+    problems = m_problems.list;
+    return m_def;
+  }
+
+ private:
+  void parseMaterials(const YamlNode* n) {
+    forEachNamed(n, "materials", m_problems, [this](const std::string& name, const YamlNode& v, const std::string& p) {
+      MapReader r(v, p, m_problems);
+      MaterialSpec m;
+      m.name = name;
+      m.density = r.quantity("density", dim::kDensity, kPositive, m.density);
+      m.poissonRatio = r.quantity("poisson", dim::kDimensionless, Range{-1.0, 0.5, true, true}, m.poissonRatio);
+      const std::optional<double> e = r.quantity("youngs_modulus", dim::kPressure, kPositive, false);
+      const std::optional<double> g = r.quantity("shear_modulus", dim::kPressure, kPositive, false);
+      if (e && g)
+        m_problems.add(v, p, "give youngs_modulus or shear_modulus, not both");
+      else if (g)
+        m.youngsModulus = 2.0 * *g * (1.0 + m.poissonRatio);
+      else if (e)
+        m.youngsModulus = *e;
+      else if (v.find("youngs_modulus") == nullptr && v.find("shear_modulus") == nullptr)
+        m_problems.add(v, p + ".shear_modulus", "missing required key (or youngs_modulus)");
+      r.finish();
+      m_def.materials.push_back(m);
+    });
+  }
+
+  void parseContactSpec(const YamlNode* n, const std::string& path, ContactSpec& c) {
+    if (n == nullptr) return;
+    MapReader r(*n, path, m_problems);
+    c.restitution = r.quantity("restitution", dim::kDimensionless, Range{0.0, 1.0, true, false}, c.restitution);
+    c.friction = r.quantity("friction", dim::kDimensionless, kNonNegative, c.friction);
+    c.rollingFriction = r.quantity("rolling_friction", dim::kDimensionless, kNonNegative, c.rollingFriction);
+    r.finish();
+  }
+
+  void parseContact(const YamlNode* n) {
+    if (n == nullptr) return;
+    MapReader r(*n, "contact", m_problems);
+    parseContactSpec(r.map("particle_particle", false), "contact.particle_particle", m_def.particleContact);
+    parseContactSpec(r.map("particle_geometry", false), "contact.particle_geometry", m_def.geometryContact);
+    m_def.solver.attractiveNormalForce = r.boolean("attractive_normal_force", true);
+    r.finish();
+  }
+
+  void parseTemplates(const YamlNode* n) {
+    forEachNamed(n, "templates", m_problems, [this](const std::string& name, const YamlNode& v, const std::string& p) {
+      MapReader r(v, p, m_problems);
+      TemplateSpec t;
+      t.name = name;
+      t.material = r.string("material", true).value_or("");
+      const std::optional<std::string> type = r.choice("type", {"sphere", "two_sphere", "clump"}, true);
+      if (type == "sphere" || type == "two_sphere") {
+        const std::optional<double> radius = r.quantity("radius", dim::kLength, kPositive, true);
+        if (type == "sphere" && radius) t.spheres.emplace_back(dem::Vec3::Zero(), *radius);
+        if (type == "two_sphere") {
+          const double spacing = r.quantity("spacing", dim::kLength, kPositive, radius.value_or(0.0));
+          const dem::Vec3 axis = r.vec3("axis", dim::kDimensionless, false).value_or(dem::Vec3::UnitX());
+          if (radius && axis.norm() > 0) {
+            t.spheres.emplace_back(-0.5 * spacing * axis.normalized(), *radius);
+            t.spheres.emplace_back(0.5 * spacing * axis.normalized(), *radius);
+          }
+        }
+      } else if (type == "clump") {
+        const YamlNode* spheres = r.require("spheres");
+        if (spheres && (spheres->kind != Kind::Sequence || spheres->items.empty())) {
+          m_problems.addValue(*spheres, p + ".spheres", "must be a list of {center, radius}");
+        } else if (spheres) {
+          for (size_t i = 0; i < spheres->items.size(); ++i) {
+            const YamlNode& s = spheres->items[i];
+            const std::string sp = p + ".spheres[" + std::to_string(i) + "]";
+            if (s.kind != Kind::Map) {
+              m_problems.addValue(s, sp, "must be a map {center, radius}");
+              continue;
+            }
+            MapReader sr(s, sp, m_problems);
+            const std::optional<dem::Vec3> c = sr.vec3("center", dim::kLength, true);
+            const std::optional<double> rad = sr.quantity("radius", dim::kLength, kPositive, true);
+            sr.finish();
+            if (c && rad) t.spheres.emplace_back(*c, *rad);
+          }
+        }
+      }
+      r.finish();
+      m_templateNodes.push_back(&v);
+      m_def.templates.push_back(t);
+    });
+  }
+
+  void parseParticle(const YamlNode& n, const std::string& p) {
+    if (n.kind != Kind::Map) {
+      m_problems.addValue(n, p, "must be a map {template, position, velocity, angular_velocity}");
+      return;
+    }
+    MapReader r(n, p, m_problems);
+    ParticleSpec s;
+    s.templateName = r.string("template", true).value_or("");
+    m_nameRefs.push_back({&n, p + ".template", s.templateName, NameKind::Template});
+    s.position = r.vec3("position", dim::kLength, true).value_or(dem::Vec3::Zero());
+    s.velocity = r.vec3("velocity", dim::kSpeed, false).value_or(dem::Vec3::Zero());
+    s.angularVelocity = r.vec3("angular_velocity", dim::kAngularSpeed, false).value_or(dem::Vec3::Zero());
+    if (const YamlNode* o = r.get("orientation"))
+      s.orientation = readOrientation(*o, p + ".orientation", m_problems).value_or(dem::Quat::Identity());
+    r.finish();
+    m_def.specimen.particles.push_back(s);
+  }
+
+  void parseSpecimen(const YamlNode* n) {
+    if (n == nullptr) return;
+    SpecimenSpec& s = m_def.specimen;
+    MapReader r(*n, "specimen", m_problems);
+    s.ref = SourceRef{n->file, n->line, "specimen"};
+    const std::optional<std::string> type = r.choice("type", {"particles", "lattice", "internode"}, true);
+    if (type == "particles") {
+      s.kind = SpecimenKind::Particles;
+      const YamlNode* list = r.require("particles");
+      if (list && (list->kind != Kind::Sequence || list->items.empty()))
+        m_problems.addValue(*list, "specimen.particles", "must be a non-empty list of particles");
+      else if (list)
+        for (size_t i = 0; i < list->items.size(); ++i)
+          parseParticle(list->items[i], "specimen.particles[" + std::to_string(i) + "]");
+    } else if (type == "lattice") {
+      s.kind = SpecimenKind::Lattice;
+      s.templateName = r.string("template", true).value_or("");
+      m_nameRefs.push_back({n, "specimen.template", s.templateName, NameKind::Template});
+      s.origin = r.vec3("origin", dim::kLength, true).value_or(dem::Vec3::Zero());
+      s.spacing = r.quantity("spacing", dim::kLength, kPositive, true).value_or(0.0);
+      s.jitter = r.quantity("jitter", dim::kDimensionless, Range{0.0, 0.5, false, true}, 0.0);
+      s.seed = static_cast<unsigned>(r.integer("seed", 0, 4294967295LL, false).value_or(1));
+      s.velocity = r.vec3("velocity", dim::kSpeed, false).value_or(dem::Vec3::Zero());
+      if (const YamlNode* c = r.require("count")) {
+        if (c->kind != Kind::Sequence || c->items.size() != 3) {
+          m_problems.addValue(*c, "specimen.count", "must be a list of 3 whole numbers [nx, ny, nz]");
+        } else {
+          for (int i = 0; i < 3; ++i)
+            s.count[static_cast<size_t>(i)] = static_cast<int>(
+                r.readInteger(c->items[static_cast<size_t>(i)], "specimen.count[" + std::to_string(i) + "]", 1, 1000).value_or(1));
+          if (static_cast<long long>(s.count[0]) * s.count[1] * s.count[2] > 2000000)
+            m_problems.addValue(*c, "specimen.count", "must give at most 2000000 particles");
+        }
+      }
+    } else if (type == "internode") {
+      s.kind = SpecimenKind::Internode;
+      s.diameter = r.quantity("diameter", dim::kLength, kPositive, true).value_or(s.diameter);
+      s.length = r.quantity("length", dim::kLength, kPositive, true).value_or(s.length);
+      s.barkColumns = static_cast<int>(r.integer("bark_columns", 0, 1000, false).value_or(0));
+      s.layerPitch = r.quantity("layer_pitch", dim::kLength, kNonNegative, 0.0);
+      s.center = r.vec3("center", dim::kLength, false).value_or(dem::Vec3::Zero());
+      const dem::Vec3 axis = r.vec3("axis", dim::kDimensionless, false).value_or(dem::Vec3::UnitX());
+      if (axis.norm() < 1e-12) m_problems.addValue(*n->find("axis"), "specimen.axis", "must have a non-zero length");
+      else s.axis = axis.normalized();
+      s.targetMass = r.quantity("target_mass", dim::kMass, kNonNegative, 0.0);
+      s.realMass = r.quantity("real_mass", dim::kMass, kNonNegative, s.realMass);
+      s.sphereRadius = r.quantity("sphere_radius", dim::kLength, kPositive, s.sphereRadius);
+      s.clumpSpacing = r.quantity("clump_spacing", dim::kLength, kNonNegative, 0.0);
+      s.pithOuterRingCount = static_cast<int>(r.integer("pith_outer_ring_count", 0, 1000, false).value_or(0));
+      s.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, kNonNegative, s.gapTolerance);
+      s.seed = static_cast<unsigned>(r.integer("seed", 0, 4294967295LL, false).value_or(0));
+      m_internode = n;
+    }
+    r.finish();
+  }
+
+  void parseBondTypes(const YamlNode* n) {
+    forEachNamed(n, "bond_types", m_problems, [this](const std::string& name, const YamlNode& v, const std::string& p) {
+      MapReader r(v, p, m_problems);
+      BondTypeSpec b;
+      b.name = name;
+      if (const YamlNode* pairs = r.get("pairs")) {
+        bool ok = pairs->kind == Kind::Sequence && !pairs->items.empty();
+        for (size_t i = 0; ok && i < pairs->items.size(); ++i) {
+          const YamlNode& pr = pairs->items[i];
+          if (pr.kind != Kind::Sequence || pr.items.size() != 2 || pr.items[0].kind != Kind::Scalar ||
+              pr.items[1].kind != Kind::Scalar) {
+            ok = false;
+            break;
+          }
+          b.pairs.emplace_back(pr.items[0].scalar, pr.items[1].scalar);
+          for (const YamlNode& t : pr.items) m_nameRefs.push_back({&t, p + ".pairs", t.scalar, NameKind::Template});
+        }
+        if (!ok) m_problems.addValue(*pairs, p + ".pairs", "must be a list of template pairs, e.g. [[P1, P1], [P2, P2]]");
+      }
+      b.youngsModulus = r.quantity("youngs_modulus", dim::kPressure, kPositive, true).value_or(0.0);
+      b.poissonRatio = r.quantity("poisson", dim::kDimensionless, Range{-1.0, 0.5, true, true}, b.poissonRatio);
+      b.compressionStrength = r.quantity("compression_strength", dim::kPressure, kPositive, true).value_or(0.0);
+      b.tensionStrength = r.quantity("tension_strength", dim::kPressure, kPositive, true).value_or(0.0);
+      b.shearStrength = r.quantity("shear_strength", dim::kPressure, kPositive, true).value_or(0.0);
+      b.damping = r.quantity("damping", dim::kDimensionless, kNonNegative, b.damping);
+      b.radiusMultiplier = r.quantity("radius_multiplier", dim::kDimensionless, Range{0.0, 1.0, true, false}, 1.0);
+      b.strengthCov = r.quantity("strength_cov", dim::kDimensionless, Range{0.0, 1.0, false, true}, 0.0);
+      r.finish();
+      m_def.bondTypes.push_back(b);
+    });
+  }
+
+  void parseBonds(const YamlNode* n) {
+    if (n == nullptr) return;
+    MapReader r(*n, "bonds", m_problems);
+    m_def.bonds.model = r.choice("model", {"timoshenko", "parallel"}, false).value_or("timoshenko");
+    m_def.bonds.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, kNonNegative, 1e-3);
+    m_def.bonds.seed = static_cast<unsigned>(r.integer("seed", 0, 4294967295LL, false).value_or(1));
+    r.finish();
+  }
+
+  void parseParts(const YamlNode* n) {
+    forEachNamed(n, "parts", m_problems, [this](const std::string& name, const YamlNode& v, const std::string& p) {
+      MapReader r(v, p, m_problems);
+      PartSpec part;
+      part.name = name;
+      if (const YamlNode* mesh = r.require("mesh")) {
+        if (mesh->kind != Kind::Scalar || mesh->scalar.empty()) {
+          m_problems.addValue(*mesh, p + ".mesh", "must be a file name");
+        } else {
+          part.meshAsWritten = mesh->scalar;
+          const fs::path base = fs::path(mesh->file).parent_path();
+          fs::path file = mesh->scalar;
+          // Relative to the file that names it (an included file's meshes stay next to it).
+          if (file.is_relative()) file = (mesh->file == m_doc.root.file && !m_baseDir.empty() ? fs::path(m_baseDir) : base) / file;
+          part.meshFile = file.lexically_normal().string();
+          part.meshRef = SourceRef{mesh->file, mesh->line, p + ".mesh"};
+        }
+      }
+      // The mesh file's length unit: "mm" (read as 1 mm) or a length such as "25.4 mm".
+      if (const YamlNode* u = r.require("unit")) {
+        const bool bareUnit = u->kind == Kind::Scalar && !u->scalar.empty() &&
+                              !std::isdigit(static_cast<unsigned char>(u->scalar[0])) && u->scalar[0] != '.' &&
+                              u->scalar[0] != '-';
+        std::string error;
+        std::optional<double> x;
+        if (u->kind == Kind::Scalar) x = parseQuantityAs(bareUnit ? "1 " + u->scalar : u->scalar, dim::kLength, error);
+        else error = "must be a length unit such as mm";
+        if (x && *x <= 0.0) {
+          x.reset();
+          error = "must be > 0";
+        }
+        if (x) part.unitToMetre = *x;
+        else {
+          part.unitToMetre = 0.0;  // no mesh check with an unknown unit
+          m_problems.addValue(*u, p + ".unit", error);
+        }
+      } else {
+        part.unitToMetre = 0.0;
+      }
+      part.material = r.string("material", false).value_or("steel");
+      m_nameRefs.push_back({&v, p + ".material", part.material, NameKind::Material});
+      part.position = r.vec3("position", dim::kLength, false).value_or(dem::Vec3::Zero());
+      if (const YamlNode* o = r.get("orientation"))
+        part.orientation = readOrientation(*o, p + ".orientation", m_problems).value_or(dem::Quat::Identity());
+      const std::string motion = r.choice("motion", {"static", "kinematic", "dynamic"}, false).value_or("static");
+      if (motion == "kinematic") {
+        part.motion = PartMotion::Kinematic;
+        part.velocity = r.vec3("velocity", dim::kSpeed, true).value_or(dem::Vec3::Zero());
+      } else if (motion == "dynamic") {
+        part.motion = PartMotion::Dynamic;
+        part.density = r.quantity("density", dim::kDensity, kPositive, false);
+        part.mass = r.quantity("mass", dim::kMass, kPositive, false);
+        if (part.mass) {
+          part.centerOfMass = r.vec3("center_of_mass", dim::kLength, true).value_or(dem::Vec3::Zero());
+          if (const YamlNode* in = r.require("inertia")) {
+            const std::optional<dem::Vec3> d = r.readVec3(*in, p + ".inertia", dim::kMomentOfInertia);
+            if (d) part.inertia = d->asDiagonal();
+            if (d && (d->minCoeff() <= 0.0)) m_problems.addValue(*in, p + ".inertia", "principal moments must be > 0");
+          }
+        }
+        if (part.density && part.mass) m_problems.add(v, p, "give density or mass, not both");
+        if (!part.density && !part.mass && v.find("density") == nullptr && v.find("mass") == nullptr)
+          m_problems.add(v, p + ".density", "missing required key (or mass) for a dynamic part");
+        if (const YamlNode* h = r.map("hinge", false)) {
+          part.hinged = true;
+          MapReader hr(*h, p + ".hinge", m_problems);
+          part.hingePivot = hr.vec3("pivot", dim::kLength, true).value_or(dem::Vec3::Zero());
+          const dem::Vec3 axis = hr.vec3("axis", dim::kDimensionless, true).value_or(dem::Vec3::UnitY());
+          if (axis.norm() < 1e-12) m_problems.addValue(*h->find("axis"), p + ".hinge.axis", "must have a non-zero length");
+          else part.hingeAxis = axis.normalized();
+          part.initialAngle = hr.quantity("initial_angle", dim::kAngle, kAny, 0.0);
+          part.initialAngularVelocity = hr.quantity("initial_angular_velocity", dim::kAngularSpeed, kAny, 0.0);
+          part.impactSpeed = hr.quantity("impact_speed", dim::kSpeed, kPositive, false);
+          if (part.impactSpeed)
+            part.strikerRadius = hr.quantity("striker_radius", dim::kLength, kPositive, true).value_or(1.0);
+          hr.finish();
+        }
+      }
+      r.finish();
+      m_def.parts.push_back(part);
+    });
+  }
+
+  void parseSolver(const YamlNode* n) {
+    if (n == nullptr) return;
+    SolverSpec& s = m_def.solver;
+    MapReader r(*n, "solver", m_problems);
+    if (const YamlNode* dt = r.require("time_step")) {
+      if (!(dt->kind == Kind::Scalar && dt->scalar == "auto"))
+        s.timeStep = r.readQuantity(*dt, "solver.time_step", dim::kTime, kPositive);
+    }
+    s.autoFraction = r.quantity("auto_fraction", dim::kDimensionless, Range{0.0, 1.0, true, false}, 1.0);
+    const std::optional<double> duration = r.quantity("duration", dim::kTime, kPositive, false);
+    if (duration) s.duration = *duration;
+    if (const YamlNode* stop = r.map("stop", false)) {
+      MapReader sr(*stop, "solver.stop", m_problems);
+      s.stopPart = sr.string("part", true).value_or("");
+      m_nameRefs.push_back({stop, "solver.stop.part", s.stopPart, NameKind::KinematicPart});
+      s.stopDisplacement = sr.quantity("displacement", dim::kLength, kPositive, true).value_or(0.0);
+      sr.finish();
+    }
+    if (!duration && n->find("stop") == nullptr)
+      m_problems.add(*n, "solver.duration", "missing required key (or solver.stop)");
+    if (!duration) s.duration = std::numeric_limits<double>::infinity();  // until the stop
+    s.gravity = r.vec3("gravity", dim::kAcceleration, false).value_or(s.gravity);
+    s.skin = r.quantity("skin", dim::kLength, kNonNegative, 0.0);
+    s.expectedImpactSpeed = r.quantity("expected_impact_speed", dim::kSpeed, kPositive, s.expectedImpactSpeed);
+    s.loadingSpeedup = r.quantity("loading_speedup", dim::kDimensionless, Range{1.0, 1e6, false, false}, 1.0);
+    s.continueOnLargeOverlap = r.choice("large_overlap", {"stop", "warn"}, false).value_or("stop") == "warn";
+    r.finish();
+  }
+
+  void parseOutput(const YamlNode* n) {
+    if (n == nullptr) return;
+    MapReader r(*n, "output", m_problems);
+    m_def.output.interval = r.quantity("interval", dim::kTime, kPositive, m_def.output.interval);
+    m_def.output.seriesInterval = r.quantity("series_interval", dim::kTime, kPositive, m_def.output.interval / 10.0);
+    m_def.output.particles = r.boolean("particles", true);
+    m_def.output.bonds = r.boolean("bonds", true);
+    r.finish();
+  }
+
+  void parseTest(const YamlNode* n) {
+    if (n == nullptr) return;
+    TestSpec& t = m_def.test;
+    MapReader r(*n, "test", m_problems);
+    const std::string kind = r.choice("kind", {"none", "bending", "compression", "cutting"}, true).value_or("none");
+    t.kind = kind == "bending" ? TestKind::Bending
+             : kind == "compression" ? TestKind::Compression
+             : kind == "cutting" ? TestKind::Cutting
+                                 : TestKind::None;
+    // The other keys are read even when the kind is wrong, so that one typo gives one message.
+    const bool needed = t.kind != TestKind::None;
+    t.part = r.string("part", needed).value_or("");
+    if (!t.part.empty()) m_nameRefs.push_back({n, "test.part", t.part, NameKind::Part});
+    const dem::Vec3 d = r.vec3("direction", dim::kDimensionless, needed).value_or(-dem::Vec3::UnitZ());
+    if (d.norm() < 1e-12) m_problems.addValue(*n->find("direction"), "test.direction", "must have a non-zero length");
+    else t.direction = d.normalized();
+    t.realSpeed = r.quantity("real_speed", dim::kSpeed, kNonNegative, 0.0);
+    r.finish();
+  }
+
+  // Names that refer to other entries.
+  enum class NameKind { Material, Template, Part, KinematicPart };
+  struct NameRef {
+    const YamlNode* at;
+    std::string path;
+    std::string name;
+    NameKind kind;
+  };
+
+  void crossCheck() {
+    for (size_t i = 0; i < m_def.templates.size(); ++i)
+      m_nameRefs.push_back({m_templateNodes[i], "templates." + m_def.templates[i].name + ".material",
+                            m_def.templates[i].material, NameKind::Material});
+    for (const NameRef& ref : m_nameRefs) {
+      if (ref.name.empty()) continue;
+      const YamlNode& at = *ref.at;
+      auto fail = [&](const std::string& what, const std::vector<std::string>& known) {
+        std::string list;
+        for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+        m_problems.list.push_back(location(at) + ": " + ref.path + " = " + ref.name + ": no " + what +
+                                  " of that name (known: " + (list.empty() ? "none" : list) + ")");
+      };
+      std::vector<std::string> known;
+      switch (ref.kind) {
+        case NameKind::Material:
+          if (m_def.materialIndex(ref.name) < 0) {
+            for (const auto& m : m_def.materials) known.push_back(m.name);
+            fail("material", known);
+          }
+          break;
+        case NameKind::Template:
+          if (m_def.templateIndex(ref.name) < 0) {
+            for (const auto& t : m_def.templates) known.push_back(t.name);
+            fail("template", known);
+          }
+          break;
+        case NameKind::Part:
+        case NameKind::KinematicPart: {
+          const int idx = m_def.partIndex(ref.name);
+          if (idx < 0) {
+            for (const auto& p : m_def.parts) known.push_back(p.name);
+            fail("part", known);
+          } else if (ref.kind == NameKind::KinematicPart &&
+                     m_def.parts[static_cast<size_t>(idx)].motion != PartMotion::Kinematic) {
+            m_problems.list.push_back(location(at) + ": " + ref.path + " = " + ref.name +
+                                      ": must name a kinematic part");
+          }
+          break;
+        }
+      }
+    }
+    if (m_internode != nullptr) {
+      for (const char* name : {"bark", "pith"})
+        if (m_def.materialIndex(name) < 0)
+          m_problems.add(*m_internode, "specimen",
+                         std::string("an internode needs a material named \"") + name + "\" in materials");
+      for (const char* name : {"bark_axial", "bark_tangential", "pith_axial", "pith_tangential", "pith_to_bark"}) {
+        bool found = false;
+        for (const BondTypeSpec& b : m_def.bondTypes) found = found || b.name == name;
+        if (!found)
+          m_problems.add(*m_internode, "specimen",
+                         std::string("an internode needs a bond type named \"") + name + "\" in bond_types");
+      }
+    } else if (m_def.templates.empty()) {
+      m_problems.add(m_doc.root, "templates", "missing required key (particle templates)");
+    }
+    if (m_def.name.empty()) m_def.name = fs::path(m_doc.root.file).stem().string();
+  }
+
+  // Size of the specimen (largest extent, unit: m), for the mesh size check.
+  double specimenSize() const {
+    const SpecimenSpec& s = m_def.specimen;
+    if (s.kind == SpecimenKind::Internode) return std::max(s.diameter, s.length);
+    if (s.kind == SpecimenKind::Lattice) {
+      const dem::Vec3 extent((s.count[0] - 1) * s.spacing, (s.count[1] - 1) * s.spacing, (s.count[2] - 1) * s.spacing);
+      double r = 0.0;
+      const int t = m_def.templateIndex(s.templateName);
+      if (t >= 0)
+        for (const auto& sp : m_def.templates[static_cast<size_t>(t)].spheres) r = std::max(r, sp.first.norm() + sp.second);
+      return extent.norm() + 2.0 * r;
+    }
+    if (s.particles.empty()) return 0.0;
+    dem::Vec3 lo = s.particles[0].position, hi = lo;
+    for (const ParticleSpec& p : s.particles) {
+      lo = lo.cwiseMin(p.position);
+      hi = hi.cwiseMax(p.position);
+    }
+    double r = 0.0;
+    for (const auto& t : m_def.templates)
+      for (const auto& sp : t.spheres) r = std::max(r, sp.first.norm() + sp.second);
+    return (hi - lo).norm() + 2.0 * r;
+  }
+
+  void checkMeshes() {
+    const double size = specimenSize();
+    for (PartSpec& part : m_def.parts) {
+      if (part.meshFile.empty() || part.unitToMetre <= 0.0) continue;
+      const std::string where = part.meshRef.file + ":" + std::to_string(part.meshRef.line) + ": " +
+                                part.meshRef.path + " = " + part.meshAsWritten + ": ";
+      if (!fs::is_regular_file(part.meshFile)) {
+        m_problems.list.push_back(where + "file not found (" + part.meshFile + ")");
+        continue;
+      }
+      try {
+        machine::MeshImportOptions opt;
+        opt.unitToMetre = part.unitToMetre;
+        machine::MeshImportReport report;
+        machine::importMesh(part.meshFile, opt, &report);
+        const double across = (report.boundsMax - report.boundsMin).norm();
+        // A mesh 100 times larger or smaller than the specimen is a unit forgotten (mm read as m).
+        if (size > 0.0 && (across > 100.0 * size || across < 0.01 * size)) {
+          std::ostringstream s;
+          s << where << "mesh is " << across << " m across against a specimen of " << size
+            << " m: must be within 1/100 to 100 times the specimen size (check parts." << part.name << ".unit)";
+          m_problems.list.push_back(s.str());
+        }
+      } catch (const std::exception& e) {
+        m_problems.list.push_back(where + "cannot be used: " + e.what());
+      }
+    }
+  }
+
+  const YamlDocument& m_doc;
+  std::string m_baseDir;
+  LoadOptions m_options;
+  Problems m_problems;
+  ScenarioDef m_def;
+  std::vector<NameRef> m_nameRefs;
+  std::vector<const YamlNode*> m_templateNodes;
+  const YamlNode* m_internode = nullptr;  // the specimen map when it is an internode
+};
+
+ScenarioDef finishLoad(const YamlDocument& doc, std::vector<std::string>& problems,
+                       const std::string& baseDir, const LoadOptions& options, const std::string& file) {
+  // Problems of the files themselves (syntax, includes) come alone: the keys of a tree with a
+  // file missing would only add noise ("missing required key" for what that file held).
+  if (!problems.empty()) throw ScenarioError(problems);
+  ScenarioParser parser(doc, baseDir, options);
+  ScenarioDef def = parser.parse(problems);
+  if (!problems.empty()) throw ScenarioError(problems);
+  def.file = file;
+  return def;
+}
+
+}  // namespace
+
+ScenarioDef loadScenario(const std::string& path, const LoadOptions& options) {
+  std::vector<std::string> problems;
+  const YamlDocument doc = loadYamlDocument(path, problems);
+  return finishLoad(doc, problems, fs::path(path).parent_path().string(), options, path);
+}
+
+ScenarioDef loadScenarioText(const std::string& text, const std::string& name, const std::string& baseDir,
+                             const LoadOptions& options) {
+  std::vector<std::string> problems;
+  const YamlDocument doc = loadYamlText(text, name, baseDir, problems);
+  return finishLoad(doc, problems, baseDir, options, name);
+}
+
+}  // namespace app

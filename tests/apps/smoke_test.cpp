@@ -1,0 +1,120 @@
+// Smoke test over scenarios/: every file is checked and run for a few steps (style.md §10);
+// a file that cannot run alone must be included by one that can (maize_internode.yaml).
+// And the short Charpy cut end to end: its summary.json has every key.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "apps/output_h5.h"
+#include "apps/runner.h"
+#include "apps/scenario_yaml.h"
+
+namespace app {
+namespace {
+
+namespace fs = std::filesystem;
+const fs::path kScenarios = fs::path(AGRIDEM_SOURCE_DIR) / "scenarios";
+
+std::string readText(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// `"key": ` as it stands in summary.json (built by append: GCC 12's -Wrestrict misfires on
+// `"literal" + std::string` chains at -O3).
+std::string jsonKey(const std::string& key) {
+  std::string out = "\"";
+  out.append(key);
+  out.append("\": ");
+  return out;
+}
+
+std::vector<fs::path> scenarioFiles() {
+  std::vector<fs::path> files;
+  for (const auto& e : fs::directory_iterator(kScenarios))
+    if (e.is_regular_file() && e.path().extension() == ".yaml") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+TEST(ScenarioSmoke, EveryFileChecksAndRunsTenSteps) {
+  const std::vector<fs::path> files = scenarioFiles();
+  ASSERT_GE(files.size(), 5u);  // demo + maize_internode + the three study tests
+  std::set<std::string> included;     // canonical paths of files included by a runnable one
+  std::vector<std::pair<fs::path, std::string>> notRunnable;
+  for (const fs::path& file : files) {
+    SCOPED_TRACE(file.string());
+    ScenarioDef def;
+    try {
+      def = loadScenario(file.string());
+    } catch (const ScenarioError& e) {
+      notRunnable.emplace_back(file, e.what());
+      continue;
+    }
+    for (size_t i = 1; i < def.sources.size(); ++i) included.insert(fs::weakly_canonical(def.sources[i].first).string());
+    EXPECT_NO_THROW(checkScenario(def));
+    RunOptions opt;
+    opt.outputDir = (fs::path(testing::TempDir()) / "agridem_smoke" / def.name).string();
+    fs::remove_all(opt.outputDir);
+    opt.maxSteps = 10;
+    opt.quiet = true;
+    std::ostringstream log;
+    opt.log = &log;
+    const RunReport r = runScenario(def, opt);
+    EXPECT_EQ(r.exitCode, kExitOk) << r.message;
+    EXPECT_EQ(r.steps, 10);
+    EXPECT_EQ(readResultAttribute(r.resultFile, "status"), "completed (step limit)");
+    EXPECT_GE(readResultSeries(r.resultFile, "/series/time").size(), 2u);  // start and end rows at least
+    EXPECT_TRUE(fs::exists(fs::path(opt.outputDir) / "summary.json"));
+    EXPECT_TRUE(fs::exists(fs::path(opt.outputDir) / (def.name + ".xdmf")));
+  }
+  // A file that does not run alone is a fragment: some runnable scenario must include it.
+  for (const auto& [file, why] : notRunnable)
+    EXPECT_TRUE(included.count(fs::weakly_canonical(file).string()) == 1)
+        << file << " neither runs nor is included by a scenario that runs:\n" << why;
+}
+
+TEST(ScenarioSmoke, ShortCharpyCutEndToEnd) {
+  const ScenarioDef def = loadScenario((kScenarios / "charpy_cutting.yaml").string());
+  RunOptions opt;
+  opt.outputDir = (fs::path(testing::TempDir()) / "agridem_charpy_e2e").string();
+  fs::remove_all(opt.outputDir);
+  // The whole default run: 12 ms of simulated time, the blade meets the stalk after about
+  // 1.5 ms and is through it after about 9 ms (a few seconds of wall time).
+  opt.quiet = true;
+  std::ostringstream log;
+  opt.log = &log;
+  const RunReport r = runScenario(def, opt);
+  ASSERT_EQ(r.exitCode, kExitOk) << r.message;
+  const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
+  for (const std::string& key : summaryKeys(TestKind::Cutting))
+    EXPECT_NE(json.find(jsonKey(key)), std::string::npos) << key << " missing in\n" << json;
+  // The keys the issue names, spelled out.
+  for (const char* key : {"scenario", "steps", "simulated_time_s", "wall_time_s", "particle_count", "bond_count",
+                          "bonds_broken", "energy_residual_relative", "cutting_work_trapezoid_J",
+                          "flywheel_energy_loss_J", "blade_work_J", "peak_cutting_force_N", "impact_speed_m_s"})
+    EXPECT_NE(json.find(jsonKey(key)), std::string::npos) << key;
+  // The blade cut the stalk: it did work, and the flywheel paid for it (model.md §8: the
+  // flywheel's loss equals the blade's work; 5 % allows for the ledger's residual).
+  auto value = [&json](const std::string& key) {
+    const size_t at = json.find(jsonKey(key));
+    return std::stod(json.substr(at + key.size() + 4));
+  };
+  EXPECT_GT(value("blade_work_J"), 0.0);
+  EXPECT_GT(value("peak_cutting_force_N"), 0.0);
+  EXPECT_NEAR(value("flywheel_energy_loss_J"), value("blade_work_J"), 0.05 * value("blade_work_J"));
+  EXPECT_NEAR(value("impact_speed_m_s"), 3.47, 0.01 * 3.47);
+  EXPECT_NEAR(value("simulated_time_s"), 12.0e-3, 1e-5);
+  EXPECT_GT(value("bonds_broken"), 0.0);
+  EXPECT_GT(value("cutting_work_trapezoid_J"), 0.0);
+  EXPECT_TRUE(fs::exists(fs::path(opt.outputDir) / "charpy_cutting_curve.csv"));
+}
+
+}  // namespace
+}  // namespace app
