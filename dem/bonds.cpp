@@ -41,6 +41,14 @@ std::string problem(const std::string& item, const std::string& field, const T& 
 /// largest of the principal inverses (the smallest moment of inertia; exact for spheres).
 /// The body-frame inverse inertia is constant, so for clumps it is the largest eigenvalue
 /// computed at creation (BondTable::clumpInverseInertia); spheres read the live value.
+/// Rotation taking the unit vector u to the unit vector v by the shortest arc:
+/// normalise(1 + u.v, u x v). (Eigen's FromTwoVectors normalises both inputs again.) u and v
+/// are bond normals one step apart, never opposite.
+Quat shortestArc(const Vec3& u, const Vec3& v) {
+  const Vec3 axis = u.cross(v);
+  return Quat(1.0 + u.dot(v), axis.x(), axis.y(), axis.z()).normalized();
+}
+
 double scalarInverseInertia(const WorldState& s, int i) {
   if (s.isotropic[i]) return s.invInertiaIso[i];
   if (static_cast<size_t>(i) < s.bonds.clumpInverseInertia.size()) return s.bonds.clumpInverseInertia[i];
@@ -401,6 +409,31 @@ void createBonds(WorldState& s) {
   s.excludedPairs.erase(std::unique(s.excludedPairs.begin(), s.excludedPairs.end()), s.excludedPairs.end());
   s.needRebuild = true;
 
+  // Per-bond constants of the step: break-test scales and dashpot coefficients (end masses and
+  // inertias do not change).
+  bt.breakScale.resize(n);
+  bt.dashpot.resize(n);
+  for (size_t k = 0; k < n; ++k) {
+    const BondTypeDef& t = def.bondTypes[bt.type[k]];
+    const double rb = bt.radius[k];
+    const double area = M_PI * rb * rb, inertia = 0.25 * M_PI * rb * rb * rb * rb, polar = 2.0 * inertia;
+    bt.breakScale[k] = {1.0 / (area * bt.tensileStrength[k]), rb / (inertia * bt.tensileStrength[k]),
+                        1.0 / (area * bt.compressiveStrength[k]), rb / (inertia * bt.compressiveStrength[k]),
+                        1.0 / (area * bt.shearStrength[k]), rb / (polar * bt.shearStrength[k])};
+    bt.dashpot[k] = {0.0, 0.0, 0.0, 0.0};
+    if (t.dampingCoefficient > 0.0 && t.dampingConvention == BondDampingConvention::FractionOfCritical) {
+      const int a = bt.particleA[k], b = bt.particleB[k];
+      const std::array<double, 6>& kk = bt.stiffness[k];
+      const double bendStiffness = t.law == BondLaw::ParallelBond ? kk[4] : 0.5 * (kk[4] - kk[5]);  // EI/L
+      const double invM = s.invMass[a] + s.invMass[b];
+      const double invI = scalarInverseInertia(s, a) + scalarInverseInertia(s, b);
+      const double zeta2 = 2.0 * t.dampingCoefficient;
+      bt.dashpot[k] = {invM > 0.0 ? zeta2 * std::sqrt(kk[0] / invM) : 0.0, invM > 0.0 ? zeta2 * std::sqrt(kk[1] / invM) : 0.0,
+                       invI > 0.0 ? zeta2 * std::sqrt(kk[3] / invI) : 0.0,
+                       invI > 0.0 ? zeta2 * std::sqrt(bendStiffness / invI) : 0.0};
+    }
+  }
+
   // Time step against the bonds' critical step.
   if (n > 0) {
     bt.criticalTimeStep = bondCriticalTimeStep(s, &bt.criticalBond);
@@ -548,7 +581,7 @@ void parallelBondKernel(WorldState& s, int k, const Vec3& pA, const Vec3& pB, Bo
   // Re-project the stored shear force and bending moment onto the current bond plane: turn
   // them with the normal (the smallest rotation from the last normal to this one) and about
   // the normal by the mean spin, then drop any normal part left by round-off.
-  const Quat turn = quatFromRotationVector(meanSpin.dot(n) * dt * n) * Quat::FromTwoVectors(bt.lastNormal[k], n);
+  const Quat turn = quatFromRotationVector(meanSpin.dot(n) * dt * n) * shortestArc(bt.lastNormal[k], n);
   Vec3 fs = turn * bt.shearForce[k];
   Vec3 mb = turn * bt.bendingMoment[k];
   fs -= fs.dot(n) * n;
@@ -606,13 +639,13 @@ void computeBondForces(WorldState& s) {
     if (t.law == BondLaw::ParallelBond) parallelBondKernel(s, k, pA, pB, out);
     else timoshenkoKernel(s, k, pA, pB, out);
 
-    // Break test on the elastic loads (model.md §5), largest end values.
-    const double rb = bt.radius[k];
-    const double area = M_PI * rb * rb, inertia = 0.25 * M_PI * rb * rb * rb * rb, polar = 2.0 * inertia;
-    const double bendStress = out.bending * rb / inertia;
-    const double ratioT = (out.axial / area + bendStress) / bt.tensileStrength[k];
-    const double ratioC = (-out.axial / area + bendStress) / bt.compressiveStrength[k];
-    const double ratioS = (out.shear / area + out.torsion * rb / polar) / bt.shearStrength[k];
+    // Break test on the elastic loads (model.md §5), largest end values:
+    // tension N/A + |M_b| r_b/I, compression -N/A + |M_b| r_b/I, shear |V|/A + |T| r_b/J,
+    // each over its strength (scales precomputed in breakScale).
+    const std::array<double, 6>& sc = bt.breakScale[k];
+    const double ratioT = out.axial * sc[0] + out.bending * sc[1];
+    const double ratioC = -out.axial * sc[2] + out.bending * sc[3];
+    const double ratioS = out.shear * sc[4] + out.torsion * sc[5];
     const double worst = std::max({ratioT, ratioC, ratioS});
     if (worst >= 1.0) {
       BondBrokenEvent e;
@@ -648,16 +681,8 @@ void computeBondForces(WorldState& s) {
       const Vec3 wRel = s.angularVelocity[b] - s.angularVelocity[a];
       const double wTwist = wRel.dot(out.axis);
       const Vec3 wBend = wRel - wTwist * out.axis;
-      const std::array<double, 6>& kk = bt.stiffness[k];
-      const double bendStiffness = t.law == BondLaw::ParallelBond ? kk[4] : 0.5 * (kk[4] - kk[5]);  // EI/L
       if (t.dampingConvention == BondDampingConvention::FractionOfCritical) {
-        const double invM = s.invMass[a] + s.invMass[b];
-        const double invI = scalarInverseInertia(s, a) + scalarInverseInertia(s, b);
-        const double zeta2 = 2.0 * t.dampingCoefficient;
-        const double cn = invM > 0.0 ? zeta2 * std::sqrt(kk[0] / invM) : 0.0;
-        const double cs = invM > 0.0 ? zeta2 * std::sqrt(kk[1] / invM) : 0.0;
-        const double ct = invI > 0.0 ? zeta2 * std::sqrt(kk[3] / invI) : 0.0;
-        const double cb = invI > 0.0 ? zeta2 * std::sqrt(bendStiffness / invI) : 0.0;
+        const auto [cn, cs, ct, cb] = bt.dashpot[k];
         dampForceOnB = -cn * out.axialRate * out.axis - cs * out.shearRate;
         dampMomentOnB = -ct * wTwist * out.axis - cb * wBend;
         damping += (cn * out.axialRate * out.axialRate + cs * out.shearRate.squaredNorm() +

@@ -56,6 +56,12 @@ struct BondTable {
   std::vector<double> tensileStrength;     ///< drawn sigma_t,max (unit: Pa)
   std::vector<double> compressiveStrength; ///< drawn sigma_c,max (unit: Pa)
   std::vector<double> shearStrength;       ///< drawn tau_max (unit: Pa)
+  /// Constants of the break test, so that each stress ratio is a multiply-add: {1/(A s_t),
+  /// r_b/(I s_t), 1/(A s_c), r_b/(I s_c), 1/(A tau), r_b/(J tau)} (unit: 1/N, 1/(N m)).
+  std::vector<std::array<double, 6>> breakScale;
+  /// Dashpot coefficients of the FractionOfCritical convention, 2 zeta sqrt(k m*) per degree of
+  /// freedom: {axial, shear (N s/m), twist, bending (N m s)}; zero for the other convention.
+  std::vector<std::array<double, 4>> dashpot;
   // ParallelBond history (unused by TimoshenkoBeam):
   std::vector<Vec3> shearForce;        ///< elastic shear force on B (unit: N, world, in the bond plane)
   std::vector<Vec3> bendingMoment;     ///< elastic bending moment on B (unit: N m, world, in the plane)
