@@ -292,10 +292,14 @@ def make_jaw():
 def build_parts():
     arm = make_arm()
     arm_with_blade = Mesh().extend(arm).extend(make_blade(), BLADE_IN_ARM)
+    # The same arm with the serrated plate in the blade's place (tooth tips where the edge was):
+    # a whole-part swap for scenarios/charpy_cutting_serrated.yaml (docs/new-cutter.md).
+    arm_with_serrated = Mesh().extend(arm).extend(make_serrated_blade(), BLADE_IN_ARM)
     gripper = Mesh().extend(make_vblock(+1, *GRIPPER_Z)).extend(make_vblock(-1, *GRIPPER_Z))
     return {
         "charpy_arm.stl": arm,
         "charpy_arm_with_blade.stl": arm_with_blade,
+        "charpy_arm_with_serrated_blade.stl": arm_with_serrated,
         "charpy_blade.stl": make_blade(),
         "charpy_blade_angled.stl": make_blade(math.tan(math.radians(ANGLED_BLADE_SKEW_DEG))),
         "charpy_blade_serrated.stl": make_serrated_blade(),

@@ -1,0 +1,155 @@
+#!/usr/bin/env python3
+"""Figures of docs/validation.md from agridem result folders (one run per folder).
+
+    python3 tools/validation_stats.py cut RESULT_DIR [RESULT_DIR ...]
+    python3 tools/validation_stats.py bonds RESULT_DIR [--axis x|z]
+    python3 tools/validation_stats.py bending RESULT_DIR
+    python3 tools/validation_stats.py compression RESULT_DIR
+
+cut:         cutting work by the study's method (trapezoid rule on the main curve, x 3.47 m/s)
+             over the whole run, 0-9 ms and 9 ms-end; the peak force and its time; the blade
+             edge's position (arm part frame point (60, 0, -815) mm, meshes/README.md) over time.
+bonds:       bonds by type: count, broken by mode (last frame), how many of the broken ones lie
+             within 6 mm of the cut plane / mid-span (bond midpoint at t = 0 along --axis),
+             break times; the energy ledger at the end.
+bending:     force at tool travels, peak, slope of the rising section, the plastic section.
+compression: force at deflections, the fit of ln F over 30-75 %, spheres outside the jaws.
+
+Needs Debian's python3-h5py and python3-numpy (layout: docs/output.md).
+"""
+import argparse
+import glob
+import os
+from collections import Counter
+
+import h5py
+import numpy as np
+
+STUDY_SPEED = 3.47  # m/s, the study's impact speed (model.md §7)
+MODES = {1: "tension", 2: "compression", 3: "shear"}
+
+
+def h5_of(d):
+    return h5py.File(sorted(glob.glob(os.path.join(d, "*.h5")))[0], "r")
+
+
+def curve_of(d):
+    return np.loadtxt(sorted(glob.glob(os.path.join(d, "*_curve.csv")))[0], delimiter=",", skiprows=1, ndmin=2)
+
+
+def rotate(q, v):
+    w, u = q[0], np.asarray(q[1:])
+    return v + 2 * np.cross(u, np.cross(u, v) + w * v)
+
+
+def cut(dirs):
+    for d in dirs:
+        a = curve_of(d)
+        t, f = a[:, 0], a[:, 1]
+
+        def work(mask):
+            return np.trapz(f[mask], t[mask]) * STUDY_SPEED if mask.sum() > 1 else 0.0
+
+        early = t <= 9e-3
+        i = int(np.argmax(f))
+        j = int(np.argmax(np.where(early, f, -np.inf)))
+        print(f"{os.path.basename(os.path.normpath(d))}: trapezoid x 3.47 m/s: whole run {work(t >= 0):.2f} J, "
+              f"0-9 ms {work(early):.2f} J, 9 ms-end {work(t >= 9e-3):.2f} J; peak {f[i]:.1f} N at {t[i] * 1e3:.2f} ms, "
+              f"peak up to 9 ms {f[j]:.1f} N at {t[j] * 1e3:.2f} ms")
+        h = h5_of(d)
+        if "/series/bodies/arm/orientation" in h:
+            st = h["/series/time"][()]
+            q = h["/series/bodies/arm/orientation"][()]
+            p = h["/series/bodies/arm/position"][()]
+            edge = np.array([0.060, 0.0, -0.815])
+            cells = []
+            for tt in (0.0, 1.8e-3, 4.5e-3, 9e-3, 10.5e-3, 12e-3):
+                k = int(np.argmin(np.abs(st - tt)))
+                if abs(st[k] - tt) > 1e-4:
+                    continue
+                e = p[k] + rotate(q[k], edge)
+                cells.append(f"t {st[k] * 1e3:.1f} ms x {e[0] * 1e3:.2f} z {e[2] * 1e3:.2f}")
+            print("  blade edge (mm): " + "; ".join(cells))
+
+
+def bonds(d, axis):
+    h = h5_of(d)
+    names = [n.decode() if isinstance(n, bytes) else n for n in h["/bonds/type_names"][()]]
+    btype = h["/bonds/type"][()]
+    ends = h["/bonds/ends"][()]
+    mode = h["/frames/bond_break_mode"][-1]
+    brk = h["/frames/bond_break_time"][-1]
+    p0 = h["/frames/particle_position"][0]
+    mid = 0.5 * (p0[ends[:, 0]] + p0[ends[:, 1]])
+    ax = "xyz".index(axis)
+    broken = np.isfinite(brk)
+    print(f"{os.path.basename(os.path.normpath(d))}: {len(btype)} bonds, {int(broken.sum())} broken "
+          f"(last frame t = {h['/frames/time'][-1] * 1e3:.2f} ms)")
+    for k, n in enumerate(names):
+        sel = btype == k
+        s = sel & broken
+        c = Counter(int(m) for m in mode[s])
+        near = int((s & (np.abs(mid[:, ax]) < 6e-3)).sum())
+        times = (f"; broke {brk[s].min() * 1e3:.2f} .. {np.median(brk[s]) * 1e3:.2f} (median) .. "
+                 f"{brk[s].max() * 1e3:.2f} ms") if s.any() else ""
+        print(f"  {n:16s} {int(sel.sum()):4d} bonds, broken {int(s.sum()):4d} ("
+              + ", ".join(f"{MODES[m]} {c.get(m, 0)}" for m in (1, 2, 3))
+              + f"), within 6 mm of {axis} = 0: {near}{times}")
+    g = h["/series/energy"]
+    print("  energy at the end (J): " + ", ".join(f"{k} {g[k][-1]:.3f}" for k in g.keys() if abs(g[k][-1]) >= 0.005))
+
+
+def bending(d):
+    a = curve_of(d)
+    x, f = a[:, 0] * 1e3, a[:, 1]
+    at = [1, 2, 4, 6, 8, 10, 12, 14, 16, 20, 25, 30, 35, 40, 45, 50]
+    print("force (N, mean over +-0.25 mm) at tool travel (mm): "
+          + "  ".join(f"{v:g}: {f[np.abs(x - v) < 0.25].mean():.1f}" for v in at))
+    i = int(np.argmax(f))
+    print(f"peak {f[i]:.1f} N at {x[i]:.2f} mm")
+    m = (np.arange(len(f)) <= i) & (f > 0.1 * f[i]) & (f < 0.6 * f[i])
+    k, _ = np.polyfit(x[m], f[m], 1)
+    r2 = np.corrcoef(x[m], f[m])[0, 1] ** 2
+    print(f"rising section (10-60 % of the peak, before it): {x[m].min():.2f} .. {x[m].max():.2f} mm, "
+          f"least-squares slope {k:.1f} N/mm, R^2 {r2:.2f}")
+    late = (x > 25) & (x <= 50)
+    print(f"25-50 mm: mean {f[late].mean():.1f} N, min {f[late].min():.1f} N, max {f[late].max():.1f} N")
+
+
+def compression(d):
+    a = curve_of(d)
+    p, f = a[:, 0], a[:, 1]
+    at = [5, 10, 15, 20, 25, 30, 35, 40, 45, 50, 55, 60, 65, 70, 74]
+    print("force (N, mean over +-1 %) at deflection (%): "
+          + "  ".join(f"{v:g}: {f[np.abs(p - v) < 1].mean():.1f}" for v in at))
+    m = (p >= 30) & (p <= 75) & (f > 0.5)
+    k, c = np.polyfit(p[m], np.log(f[m]), 1)
+    r2 = np.corrcoef(p[m], np.log(f[m]))[0, 1] ** 2
+    print(f"30-75 %, rows with F > 0.5 N ({int(m.sum())} of {int(((p >= 30) & (p <= 75)).sum())}): "
+          f"ln F = {c:.2f} + {k:.4f} p, R^2 {r2:.2f}")
+    h = h5_of(d)
+    ft = h["/frames/time"][()]
+    sp = h["/frames/sphere_position"]
+    n = sp.shape[1]
+    cells = []
+    for i in range(0, len(ft), 4):
+        y = sp[i][:, 1]
+        cells.append(f"t {ft[i] * 1e3:.0f} ms: {int((np.abs(y) > 0.030).sum())}")
+    print(f"spheres (of {n}) with centres outside the 60 mm jaw width (|y| > 30 mm): " + "; ".join(cells))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("what", choices=["cut", "bonds", "bending", "compression"])
+    ap.add_argument("dirs", nargs="+", help="result folders")
+    ap.add_argument("--axis", default="z", choices=["x", "y", "z"], help="bonds: axis of the cut plane / mid-span")
+    a = ap.parse_args()
+    if a.what == "cut":
+        cut(a.dirs)
+    else:
+        for d in a.dirs:
+            {"bonds": lambda: bonds(d, a.axis), "bending": lambda: bending(d), "compression": lambda: compression(d)}[a.what]()
+
+
+if __name__ == "__main__":
+    main()
