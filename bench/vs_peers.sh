@@ -109,12 +109,13 @@ case "$CASE" in
   bonded) env_args+=(OURS_BONDED="$ours_cmd") ;;
 esac
 rc=0
-# run_all.sh in its own process group (setsid), so that an interrupt of this script also
-# stops the peer or agridem run in progress.
-(cd "$SCRATCH/peers" && exec env "${env_args[@]}" setsid timeout "$LIMIT_S" bash ./run_all.sh) \
+# An interrupt of this script also stops the peer or agridem run in progress (trap below).
+(cd "$SCRATCH/peers" && exec env "${env_args[@]}" timeout "$LIMIT_S" bash ./run_all.sh) \
   > "$SCRATCH/run_all.out" 2>&1 &
 child=$!
-trap 'kill -TERM -- "-$child" 2>/dev/null; exit 1' INT TERM
+# The inner `timeout` of run_all.sh makes process groups of its own: stop the whole tree by id.
+tree() { local c; for c in $(ps -o pid= --ppid "$1" 2>/dev/null); do tree "$c"; done; echo "$1"; }
+trap 'kill -TERM $(tree "$child") 2>/dev/null; exit 1' INT TERM
 wait "$child" || rc=$?
 trap - INT TERM
 cat "$SCRATCH/run_all.out" >&2
@@ -124,7 +125,7 @@ RES=$(ls -d "$SCRATCH"/peers/logs/run_*/results.tsv 2>/dev/null | tail -1)
 
 # agridem's per-stage profile of each run (World::profile(), the PROFILE line)
 for f in "$(dirname "$RES")"/ours_"$CASE"_t1_r*.out; do
-  [ -f "$f" ] && say "$(basename "$f" .out): $(grep -m1 '^PROFILE' "$f" || echo 'no PROFILE line')"
+  if [ -f "$f" ]; then say "$(basename "$f" .out): $(grep -m1 '^PROFILE' "$f" || echo 'no PROFILE line')"; fi
 done
 
 # ---- 5. medians, per-repeat ratios, the last line ----
