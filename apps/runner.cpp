@@ -40,6 +40,21 @@ struct Prepared {
 };
 
 // The specimen's particles.
+/// Writes a scenario's bond-type block into the DEM's bond type `t` (`model`: the scenario's
+/// bond law); fields the scenario does not give keep their value in `t`.
+void applyBondTypeSpec(const BondTypeSpec& b, const std::string& model, dem::BondTypeDef& t) {
+  t.name = b.name;
+  t.law = model == "parallel" ? dem::BondLaw::ParallelBond : dem::BondLaw::TimoshenkoBeam;
+  t.youngsModulus = b.youngsModulus;
+  t.poissonRatio = b.poissonRatio;
+  t.maxCompressiveStress = b.compressionStrength;
+  t.maxTensileStress = b.tensionStrength;
+  t.maxShearStress = b.shearStrength;
+  t.dampingCoefficient = b.damping;
+  t.strengthCoV = b.strengthCov;
+  t.radiusMultiplier = b.radiusMultiplier;
+}
+
 void buildParticles(const ScenarioDef& def, dem::WorldDef& w) {
   const SpecimenSpec& s = def.specimen;
   switch (s.kind) {
@@ -106,17 +121,7 @@ void buildInternode(const ScenarioDef& def, Prepared& out, std::vector<std::stri
   for (int i = 0; i < 5; ++i) {
     for (const BondTypeSpec& b : def.bondTypes) {
       if (b.name != names[i]) continue;
-      dem::BondTypeDef& t = d.bondTypes[static_cast<size_t>(i)];
-      t.name = b.name;
-      t.law = def.bonds.model == "parallel" ? dem::BondLaw::ParallelBond : dem::BondLaw::TimoshenkoBeam;
-      t.youngsModulus = b.youngsModulus;
-      t.poissonRatio = b.poissonRatio;
-      t.maxCompressiveStress = b.compressionStrength;
-      t.maxTensileStress = b.tensionStrength;
-      t.maxShearStress = b.shearStrength;
-      t.dampingCoefficient = b.damping;
-      t.strengthCoV = b.strengthCov;
-      t.radiusMultiplier = b.radiusMultiplier;
+      applyBondTypeSpec(b, def.bonds.model, d.bondTypes[static_cast<size_t>(i)]);
     }
   }
   try {
@@ -189,16 +194,7 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options) {
   for (size_t i = 0; def.specimen.kind != SpecimenKind::Internode && i < def.bondTypes.size(); ++i) {
     const BondTypeSpec& b = def.bondTypes[i];
     dem::BondTypeDef t;
-    t.name = b.name;
-    t.law = def.bonds.model == "parallel" ? dem::BondLaw::ParallelBond : dem::BondLaw::TimoshenkoBeam;
-    t.youngsModulus = b.youngsModulus;
-    t.poissonRatio = b.poissonRatio;
-    t.maxCompressiveStress = b.compressionStrength;
-    t.maxTensileStress = b.tensionStrength;
-    t.maxShearStress = b.shearStrength;
-    t.dampingCoefficient = b.damping;
-    t.strengthCoV = b.strengthCov;
-    t.radiusMultiplier = b.radiusMultiplier;
+    applyBondTypeSpec(b, def.bonds.model, t);
     w.bondTypes.push_back(t);
     for (const auto& [ta, tb] : b.pairs)
       w.bondTypeRules.push_back(dem::BondTypeRuleDef{def.templateIndex(ta), def.templateIndex(tb), static_cast<int>(i)});
