@@ -23,6 +23,7 @@
 //
 // Output, on stdout, the line the peers' run_all.sh parses:
 //   RESULT N=<n> steps=<s> loop_s=<seconds> bonds=<n> peak_force_N=<F> [k=v ...]
+// then STATE (a fingerprint of the final state, to compare builds) and PROFILE (seconds per stage).
 // loop_s is the wall-clock time of the stepping loop (the indenter force is read every 100
 // steps inside it, as YADE's PyRunner does). peak_force_N is the largest upward force of the
 // particles on the indenter at those samples.
@@ -157,13 +158,24 @@ int main(int argc, char** argv) {
     const double loop = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     // ---- report ----
-    std::printf("RESULT N=%d steps=%lld loop_s=%.4f bonds=%d peak_force_N=%.4g law=%s particle_steps_per_s=%.4g "
+    std::printf("RESULT N=%d steps=%lld loop_s=%.4f bonds=%d peak_force_N=%.10g law=%s particle_steps_per_s=%.4g "
                 "bond_steps_per_s=%.4g bonds_end=%d peak_at_step=%lld indenter_dz_m=%.4g support_fz_end_N=%.4g "
                 "tool_contacts=%d status=%u\n",
                 world.particleCount(), static_cast<long long>(steps), loop, world.bondCount(), peak, law.c_str(),
                 world.particleCount() * steps / std::max(loop, 1e-12), world.bondCount() * steps / std::max(loop, 1e-12),
                 world.intactBondCount(), static_cast<long long>(peakStep), world.wallPose(indenter).position.z(),
                 world.wallWrench(supports).force.z(), world.wallContactCount(), status);
+    // Fingerprint of the final state, to compare two builds on the same STEPS: changes beyond
+    // round-off show up here first (the peak force above is printed to 10 digits for the same).
+    dem::Vec3 meanPosition = dem::Vec3::Zero(), meanSpin = dem::Vec3::Zero();
+    for (int k = 0; k < world.particleCount(); ++k) {
+      meanPosition += world.positions()[k] / world.particleCount();
+      meanSpin += world.angularVelocities()[k] / world.particleCount();
+    }
+    std::printf("STATE mean_position_m=%.12g,%.12g,%.12g mean_angular_velocity_rad_s=%.12g,%.12g,%.12g "
+                "indenter_fz_end_N=%.12g\n",
+                meanPosition.x(), meanPosition.y(), meanPosition.z(), meanSpin.x(), meanSpin.y(), meanSpin.z(),
+                world.wallWrench(indenter).force.z());
     const dem::StepProfile& p = world.profile();
     std::printf("PROFILE integrate_s=%.4f walls_s=%.4f broadphase_s=%.4f pair_s=%.4f bond_s=%.4f wall_s=%.4f rebuilds=%d\n",
                 p.integrate, p.walls, p.broadphase, p.pairForces, p.bondForces, p.wallForces, p.rebuildCount);

@@ -150,6 +150,53 @@ std::vector<BondCandidate> findTouchingPairs(const WorldState& s) {
   return out;
 }
 
+/// Lays out the blocks of the step (BondTable::blocks) from the filled bond table: the lane
+/// kind of every bond, its constants, the parallel bond's history at rest, zero loads.
+void fillBondBlocks(WorldState& s) {
+  BondTable& bt = s.bonds;
+  const int n = static_cast<int>(bt.particleA.size());
+  bt.blocks.assign((n + kBondBlockSize - 1) / kBondBlockSize, BondBlock{});
+  bt.historyOffset = 0;
+  for (int k = 0; k < n; ++k) {
+    BondBlock& blk = bt.blocks[k / kBondBlockSize];
+    const int c = k % kBondBlockSize;
+    const BondTypeDef& t = s.def.bondTypes[bt.type[k]];
+    const bool parallel = t.law == BondLaw::ParallelBond;
+    // The centred kernels take both attachment points at the centres of mass (every bond of
+    // single-sphere particles) and the FractionOfCritical dashpots; the rest the general one.
+    const bool centred = bt.localAttachA[k] == Vec3::Zero() && bt.localAttachB[k] == Vec3::Zero() &&
+                         !(t.dampingCoefficient > 0.0 && t.dampingConvention == BondDampingConvention::LocalForceFraction);
+    blk.laneCount = c + 1;
+    blk.lane[c] = parallel ? (centred ? BondLane::ParallelCentred : BondLane::ParallelGeneral)
+                           : (centred ? BondLane::TimoshenkoCentred : BondLane::TimoshenkoGeneral);
+    if (blk.lane[c] == BondLane::ParallelCentred) ++blk.parallelCentredCount;
+    if (blk.lane[c] == BondLane::TimoshenkoCentred) ++blk.timoshenkoCentredCount;
+    blk.particleA[c] = bt.particleA[k];
+    blk.particleB[c] = bt.particleB[k];
+    auto& f = blk.field;
+    const std::array<double, 6>& kk = bt.stiffness[k];
+    f[kAxialStiffness][c] = kk[0];
+    f[kShearStiffness][c] = kk[1];
+    f[kTwistStiffness][c] = kk[3];
+    f[kBendStiffness][c] = kk[4];
+    f[kBendCoupling][c] = kk[5];
+    f[kShearCompliance][c] = 1.0 / kk[1];
+    f[kTwistCompliance][c] = 1.0 / kk[3];
+    f[kBendCompliance][c] = 1.0 / kk[4];
+    f[kRestLength][c] = bt.restLength[k];
+    f[kContactFraction][c] = bt.contactFraction[k];
+    for (int i = 0; i < 6; ++i) f[kBreakScale0 + i][c] = bt.breakScale[k][i];
+    for (int i = 0; i < 4; ++i) f[kDashpotAxial + i][c] = bt.dashpot[k][i];
+    const Quat& qa = bt.localFrameA[k];
+    const Quat& qb = bt.localFrameB[k];
+    const double frames[8] = {qa.w(), qa.x(), qa.y(), qa.z(), qb.w(), qb.x(), qb.y(), qb.z()};
+    for (int i = 0; i < 8; ++i) f[kFrameAW + i][c] = frames[i];
+    // The parallel bond starts unloaded, its normal the chord at creation (history copy 0).
+    const Vec3 normal = (s.spherePos[bt.sphereB[k]] - s.spherePos[bt.sphereA[k]]) / bt.restLength[k];
+    for (int i = 0; i < 3; ++i) f[kNormalX + i][c] = normal[i];
+  }
+}
+
 }  // namespace
 
 Vec3 rotationVectorFromQuat(const Quat& qIn) {
@@ -383,10 +430,6 @@ void createBonds(WorldState& s) {
     bt.tensileStrength.push_back(t.maxTensileStress * drawStrengthFactor(rng, t.strengthCoV));
     bt.compressiveStrength.push_back(t.maxCompressiveStress * drawStrengthFactor(rng, t.strengthCoV));
     bt.shearStrength.push_back(t.maxShearStress * drawStrengthFactor(rng, t.strengthCoV));
-    bt.shearForce.push_back(Vec3::Zero());
-    bt.bendingMoment.push_back(Vec3::Zero());
-    bt.twistMoment.push_back(0.0);
-    bt.lastNormal.push_back(d / L);
     bt.loads.push_back(BondLoads{});
   }
   bt.intactCount = static_cast<int>(n);
@@ -433,6 +476,8 @@ void createBonds(WorldState& s) {
                        invI > 0.0 ? zeta2 * std::sqrt(bendStiffness / invI) : 0.0};
     }
   }
+
+  fillBondBlocks(s);
 
   // Time step against the bonds' critical step.
   if (n > 0) {
@@ -567,11 +612,20 @@ void timoshenkoKernel(const WorldState& s, int k, const Vec3& pA, const Vec3& pB
   out.shearRate = rate - rate.dot(e1) * e1;
 }
 
-/// Parallel bond, incremental (Potyondy & Cundall 2004), history re-projected each step.
-void parallelBondKernel(WorldState& s, int k, const Vec3& pA, const Vec3& pB, BondKernelOut& out) {
-  BondTable& bt = s.bonds;
+/// Parallel bond, incremental (Potyondy & Cundall 2004), history re-projected each step. The
+/// history lives in the bond's lane of its block.
+void parallelBondKernel(WorldState& s, int k, BondBlock& blk, int lane, const Vec3& pA, const Vec3& pB,
+                        BondKernelOut& out) {
+  const BondTable& bt = s.bonds;
   const int a = bt.particleA[k], b = bt.particleB[k];
   const std::array<double, 6>& kk = bt.stiffness[k];
+  // History: read from the current copy, written to the other.
+  auto& f = blk.field;
+  const int current = bt.historyOffset, next = kHistoryRows - bt.historyOffset;
+  auto loadVec = [&](int row) { return Vec3(f[row + current][lane], f[row + current + 1][lane], f[row + current + 2][lane]); };
+  auto storeVec = [&](int row, const Vec3& v) {
+    for (int i = 0; i < 3; ++i) f[row + next + i][lane] = v[i];
+  };
   const double dt = s.dt;
   const Vec3 d = pB - pA;
   const double l = d.norm();
@@ -581,12 +635,12 @@ void parallelBondKernel(WorldState& s, int k, const Vec3& pA, const Vec3& pB, Bo
   // Re-project the stored shear force and bending moment onto the current bond plane: turn
   // them with the normal (the smallest rotation from the last normal to this one) and about
   // the normal by the mean spin, then drop any normal part left by round-off.
-  const Quat turn = quatFromRotationVector(meanSpin.dot(n) * dt * n) * shortestArc(bt.lastNormal[k], n);
-  Vec3 fs = turn * bt.shearForce[k];
-  Vec3 mb = turn * bt.bendingMoment[k];
+  const Quat turn = quatFromRotationVector(meanSpin.dot(n) * dt * n) * shortestArc(loadVec(kNormalX), n);
+  Vec3 fs = turn * loadVec(kShearForceX);
+  Vec3 mb = turn * loadVec(kBendingMomentX);
   fs -= fs.dot(n) * n;
   mb -= mb.dot(n) * n;
-  bt.lastNormal[k] = n;
+  storeVec(kNormalX, n);
   // Increments from the relative motion of the two material points at the contact point.
   const Vec3 vA = s.velocity[a] + s.angularVelocity[a].cross(c - s.position[a]);
   const Vec3 vB = s.velocity[b] + s.angularVelocity[b].cross(c - s.position[b]);
@@ -597,10 +651,10 @@ void parallelBondKernel(WorldState& s, int k, const Vec3& pA, const Vec3& pB, Bo
   const Vec3 wBend = wRel - wTwist * n;
   fs -= (kk[1] * dt) * vShear;
   mb -= (kk[4] * dt) * wBend;
-  double mt = bt.twistMoment[k] - kk[3] * dt * wTwist;
-  bt.shearForce[k] = fs;
-  bt.bendingMoment[k] = mb;
-  bt.twistMoment[k] = mt;
+  double mt = f[kTwistMoment + current][lane] - kk[3] * dt * wTwist;
+  storeVec(kShearForceX, fs);
+  storeVec(kBendingMomentX, mb);
+  f[kTwistMoment + next][lane] = mt;
   // Normal force from the total stretch (the incremental sum of PFC, without its drift).
   const double N = kk[0] * (l - bt.restLength[k]);
   out.forceOnB = -N * n + fs;
@@ -619,109 +673,554 @@ void parallelBondKernel(WorldState& s, int k, const Vec3& pA, const Vec3& pB, Bo
   out.shearRate = vShear;
 }
 
+/// Sums of the stage over the bonds.
+struct BondTotals {
+  double elastic = 0.0, damping = 0.0, breakage = 0.0;
+};
+
+/// Breaks bond k (lane `lane` of `blk`) with its loads `out`: event, state, lane, the contact
+/// exclusions of its two particles.
+void breakBond(WorldState& s, int k, BondBlock& blk, int lane, const BondKernelOut& out, double worst, double ratioT,
+               double ratioC, const Vec3& pA, const Vec3& pB, BondTotals& totals) {
+  BondTable& bt = s.bonds;
+  const int a = bt.particleA[k], b = bt.particleB[k];
+  BondBrokenEvent e;
+  e.bondIndex = k;
+  e.particleA = a;
+  e.particleB = b;
+  e.mode = worst == ratioT ? BondBreakMode::Tension : (worst == ratioC ? BondBreakMode::Compression : BondBreakMode::Shear);
+  e.time = s.time + s.dt;
+  e.position = 0.5 * (pA + pB);
+  e.strainEnergy = out.energy;
+  e.stressRatio = worst;
+  bt.events.push_back(e);
+  bt.history.push_back(e);
+  bt.state[k] = BondState::Broken;
+  if (blk.lane[lane] == BondLane::ParallelCentred) --blk.parallelCentredCount;
+  if (blk.lane[lane] == BondLane::TimoshenkoCentred) --blk.timoshenkoCentredCount;
+  blk.lane[lane] = BondLane::Inactive;
+  --bt.intactCount;
+  totals.breakage += out.energy;
+  // From now on the two particles meet through the contact law.
+  for (int i = s.firstSphere[a]; i < s.firstSphere[a + 1]; ++i) {
+    for (int j = s.firstSphere[b]; j < s.firstSphere[b + 1]; ++j) {
+      auto it = std::lower_bound(s.excludedPairs.begin(), s.excludedPairs.end(), pairKey(i, j));
+      if (it != s.excludedPairs.end() && *it == pairKey(i, j)) s.excludedPairs.erase(it);
+    }
+  }
+  s.needRebuild = true;
+}
+
+/// One bond by the general kernels: attachment points anywhere on the bodies, both damping
+/// conventions. Adds its loads to the particles and writes them to its lane, or breaks it.
+/// The centred kernels below hand over the bonds they do not cover exactly (see there).
+void generalBond(WorldState& s, int k, BondBlock& blk, int lane, BondTotals& totals) {
+  BondTable& bt = s.bonds;
+  const double dt = s.dt;
+  const int a = bt.particleA[k], b = bt.particleB[k];
+  const BondTypeDef& t = s.def.bondTypes[bt.type[k]];
+  const Vec3 pA = s.position[a] + s.orientation[a] * bt.localAttachA[k];
+  const Vec3 pB = s.position[b] + s.orientation[b] * bt.localAttachB[k];
+  BondKernelOut out;
+  if (t.law == BondLaw::ParallelBond) parallelBondKernel(s, k, blk, lane, pA, pB, out);
+  else timoshenkoKernel(s, k, pA, pB, out);
+
+  // Break test on the elastic loads (model.md §5), largest end values:
+  // tension N/A + |M_b| r_b/I, compression -N/A + |M_b| r_b/I, shear |V|/A + |T| r_b/J,
+  // each over its strength (scales precomputed in breakScale).
+  const std::array<double, 6>& sc = bt.breakScale[k];
+  const double ratioT = out.axial * sc[0] + out.bending * sc[1];
+  const double ratioC = -out.axial * sc[2] + out.bending * sc[3];
+  const double ratioS = out.shear * sc[4] + out.torsion * sc[5];
+  const double worst = std::max({ratioT, ratioC, ratioS});
+  if (worst >= 1.0) {
+    breakBond(s, k, blk, lane, out, worst, ratioT, ratioC, pA, pB, totals);
+    return;
+  }
+
+  // Damping per degree of freedom, on rates that vanish under rigid motion; applied at
+  // the damping point (forces) and as couples (moments), so sum F = sum M = 0.
+  Vec3 dampForceOnB = Vec3::Zero(), dampMomentOnB = Vec3::Zero();
+  if (t.dampingCoefficient > 0.0) {
+    const Vec3 wRel = s.angularVelocity[b] - s.angularVelocity[a];
+    const double wTwist = wRel.dot(out.axis);
+    const Vec3 wBend = wRel - wTwist * out.axis;
+    if (t.dampingConvention == BondDampingConvention::FractionOfCritical) {
+      const auto [cn, cs, ct, cb] = bt.dashpot[k];
+      dampForceOnB = -cn * out.axialRate * out.axis - cs * out.shearRate;
+      dampMomentOnB = -ct * wTwist * out.axis - cb * wBend;
+      totals.damping += (cn * out.axialRate * out.axialRate + cs * out.shearRate.squaredNorm() +
+                         ct * wTwist * wTwist + cb * wBend.squaredNorm()) * dt;
+    } else {
+      // Local damping: alpha |elastic load| against the rate of each degree of freedom.
+      const double alpha = t.dampingCoefficient;
+      auto direction = [](const Vec3& v) { const double m = v.norm(); return m > 0.0 ? Vec3(v / m) : Vec3::Zero(); };
+      const double sgnAxial = out.axialRate > 0.0 ? 1.0 : (out.axialRate < 0.0 ? -1.0 : 0.0);
+      const double sgnTwist = wTwist > 0.0 ? 1.0 : (wTwist < 0.0 ? -1.0 : 0.0);
+      dampForceOnB = -alpha * std::abs(out.axial) * sgnAxial * out.axis - alpha * out.shear * direction(out.shearRate);
+      dampMomentOnB = -alpha * out.torsion * sgnTwist * out.axis - alpha * out.bending * direction(wBend);
+      totals.damping += alpha * (std::abs(out.axial * out.axialRate) + out.shear * out.shearRate.norm() +
+                                 out.torsion * std::abs(wTwist) + out.bending * wBend.norm()) * dt;
+    }
+  }
+
+  // Gather onto the two particles: torques about each centre of mass.
+  const Vec3 forceOnB = out.forceOnB + dampForceOnB;
+  const Vec3 torqueOnB = (out.pointB - s.position[b]).cross(out.forceOnB) + out.momentOnB +
+                         (out.dampingPoint - s.position[b]).cross(dampForceOnB) + dampMomentOnB;
+  const Vec3 torqueOnA = (out.pointA - s.position[a]).cross(-out.forceOnB) + out.momentOnA -
+                         (out.dampingPoint - s.position[a]).cross(dampForceOnB) - dampMomentOnB;
+  auto& f = blk.field;
+  for (int i = 0; i < 3; ++i) {
+    f[kForceOnBX + i][lane] = forceOnB[i];
+    f[kTorqueOnAX + i][lane] = torqueOnA[i];
+    f[kTorqueOnBX + i][lane] = torqueOnB[i];
+  }
+  f[kAxialForce][lane] = out.axial;
+  f[kShearMagnitude][lane] = out.shear;
+  f[kTorsion][lane] = out.torsion;
+  f[kBendingMagnitude][lane] = out.bending;
+  f[kStrainEnergy][lane] = out.energy;
+  s.force[a] -= forceOnB;
+  s.force[b] += forceOnB;
+  s.torque[a] += torqueOnA;
+  s.torque[b] += torqueOnB;
+  totals.elastic += out.energy;
+}
+
+// ---- The centred kernels ----
+//
+// Bonds whose two ends are attached at the centres of mass (all bonds between single-sphere
+// particles) with no local damping: the same formulation as the general kernels, with
+// p_A = x_A, p_B = x_B, written lane by lane over the SoA rows of a block, so that the compiler
+// runs four or eight bonds at once. Per lane they read the end particles' data gathered into a
+// BondGather, and write the lane's loads (and history) only where they keep the lane. They hand
+// a lane to generalBond (which recomputes it from the unchanged inputs) where their short
+// forms of a rotation are not exact to round-off (a turn of more than 0.01 rad in a step, a
+// bend of more than 0.1 rad, an end rotated more than 90 degrees from the chord) and where the
+// bond breaks, so that every break is booked by one piece of code.
+
+/// 3-vector of one lane (plain doubles: the loop body must be straight scalar code to vectorise).
+struct V3 {
+  double x, y, z;
+};
+AGRIDEM_ALWAYS_INLINE V3 operator+(const V3& a, const V3& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+AGRIDEM_ALWAYS_INLINE V3 operator-(const V3& a, const V3& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+AGRIDEM_ALWAYS_INLINE V3 operator-(const V3& a) { return {-a.x, -a.y, -a.z}; }
+AGRIDEM_ALWAYS_INLINE V3 operator*(double s, const V3& a) { return {s * a.x, s * a.y, s * a.z}; }
+AGRIDEM_ALWAYS_INLINE double dot(const V3& a, const V3& b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+AGRIDEM_ALWAYS_INLINE V3 cross(const V3& a, const V3& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+/// Quaternion of one lane: w + (x, y, z).
+struct Q4 {
+  double w, x, y, z;
+};
+AGRIDEM_ALWAYS_INLINE Q4 operator*(const Q4& p, const Q4& q) {
+  return {p.w * q.w - p.x * q.x - p.y * q.y - p.z * q.z, p.w * q.x + p.x * q.w + p.y * q.z - p.z * q.y,
+          p.w * q.y - p.x * q.z + p.y * q.w + p.z * q.x, p.w * q.z + p.x * q.y - p.y * q.x + p.z * q.w};
+}
+AGRIDEM_ALWAYS_INLINE Q4 conj(const Q4& q) { return {q.w, -q.x, -q.y, -q.z}; }
+/// q v q^-1 for a unit q (Eigen's form: t = 2 q.v x v, v + w t + q.v x t).
+AGRIDEM_ALWAYS_INLINE V3 rotate(const Q4& q, const V3& v) {
+  const V3 u{q.x, q.y, q.z};
+  const V3 t = 2.0 * cross(u, v);
+  return v + q.w * t + cross(u, t);
+}
+
+/// std::max by value: std::max returns a reference, which keeps a branch in the loop body.
+AGRIDEM_ALWAYS_INLINE double larger(double a, double b) { return a < b ? b : a; }
+
+AGRIDEM_ALWAYS_INLINE V3 row3(const double (&f)[kBondFieldCount][kBondBlockSize], int row, int c) {
+  return {f[row][c], f[row + 1][c], f[row + 2][c]};
+}
+AGRIDEM_ALWAYS_INLINE void setRow3(double (&f)[kBondFieldCount][kBondBlockSize], int row, int c, const V3& v) {
+  f[row][c] = v.x;
+  f[row + 1][c] = v.y;
+  f[row + 2][c] = v.z;
+}
+
+/// Rotation vector of the quaternion q (any positive multiple of a unit one) with q.w > 0 and
+/// t^2 = |q.v|^2 / q.w^2 < 1e-2 (an angle below 0.2 rad), given 1/q.w and t^2: angle/sin(angle/2)
+/// times the unit v is (2/w) atan(t)/t v, by the series of atan(t)/t to t^16 (the first omitted
+/// term, t^18/19, is below 6e-21: exact to round-off), without atan2 and sqrt.
+AGRIDEM_ALWAYS_INLINE V3 smallRotationVector(const Q4& q, double invW, double t2) {
+  const double series =
+      1.0 + t2 * (-1.0 / 3.0 + t2 * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 + t2 * (-1.0 / 11.0 +
+      t2 * (1.0 / 13.0 + t2 * (-1.0 / 15.0 + t2 * (1.0 / 17.0))))))));
+  const double scale = 2.0 * invW * series;
+  return {scale * q.x, scale * q.y, scale * q.z};
+}
+
+/// The end particles' data of a block's lanes (world frame).
+struct BondGather {
+  double dx[kBondBlockSize], dy[kBondBlockSize], dz[kBondBlockSize];     ///< x_B - x_A (unit: m)
+  double dvx[kBondBlockSize], dvy[kBondBlockSize], dvz[kBondBlockSize];  ///< v_B - v_A (unit: m/s)
+  double wAx[kBondBlockSize], wAy[kBondBlockSize], wAz[kBondBlockSize];  ///< w_A (unit: rad/s)
+  double wBx[kBondBlockSize], wBy[kBondBlockSize], wBz[kBondBlockSize];  ///< w_B
+  double qA[4][kBondBlockSize], qB[4][kBondBlockSize];                  ///< orientations as w, x, y, z
+  double keep[kBondBlockSize];     ///< 1: the lane is of the kernel's kind (in); kept by it (out)
+  double dampingPower[kBondBlockSize];  ///< dashpot dissipation of the lane in the step (unit: J)
+};
+
+/// Parallel bond of two centred ends (parallelBondKernel with p = x, c = x_A + f d). The
+/// re-projection of the history: the smallest rotation from n0 to n by its closed form
+/// R v = v + k x v + k x (k x v) / (1 + n0.n), k = n0 x n (exact for unit n0, n), then the
+/// part along n dropped, then the turn about n by phi = (w_A + w_B)/2 . n dt: cos(phi) v +
+/// sin(phi) n x v, the two from their series to phi^6 (|phi| < 0.01; first omitted terms
+/// below 3e-21).
+template <int Current>
+AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, double dt) {
+  // The history copy read (Current) and written (Next), known at compile time: the vectoriser
+  // then sees that the rows written are not the rows read.
+  constexpr int Next = kHistoryRows - Current;
+  auto& f = blk.field;
+  const int count = blk.laneCount;
+  for (int c = 0; c < count; ++c) {
+    const V3 d{g.dx[c], g.dy[c], g.dz[c]};
+    const V3 wA{g.wAx[c], g.wAy[c], g.wAz[c]}, wB{g.wBx[c], g.wBy[c], g.wBz[c]};
+    const double l = std::sqrt(dot(d, d));
+    const V3 n = (1.0 / l) * d;
+    const double fraction = f[kContactFraction][c];
+    // Turn with the normal.
+    const V3 n0 = row3(f, kNormalX + Current, c);
+    const V3 k = cross(n0, n);
+    const double arcScale = 1.0 / (1.0 + dot(n0, n));
+    const V3 fs0 = row3(f, kShearForceX + Current, c), mb0 = row3(f, kBendingMomentX + Current, c);
+    const V3 kfs = cross(k, fs0), kmb = cross(k, mb0);
+    V3 fs = fs0 + kfs + arcScale * cross(k, kfs);
+    V3 mb = mb0 + kmb + arcScale * cross(k, kmb);
+    fs = fs - dot(fs, n) * n;
+    mb = mb - dot(mb, n) * n;
+    // Turn about the normal.
+    const double phi = 0.5 * dot(wA + wB, n) * dt, phi2 = phi * phi;
+    const double cosPhi = 1.0 - phi2 * (1.0 / 2.0 - phi2 * (1.0 / 24.0 - phi2 * (1.0 / 720.0)));
+    const double sinPhi = phi * (1.0 - phi2 * (1.0 / 6.0 - phi2 * (1.0 / 120.0 - phi2 * (1.0 / 5040.0))));
+    fs = cosPhi * fs + sinPhi * cross(n, fs);
+    mb = cosPhi * mb + sinPhi * cross(n, mb);
+    // Increments from the relative motion of the material points at the contact point:
+    // v_B + w_B x (c - x_B) - v_A - w_A x (c - x_A), with c - x_A = f d, c - x_B = (f - 1) d.
+    const V3 vRel = V3{g.dvx[c], g.dvy[c], g.dvz[c]} + cross((fraction - 1.0) * wB - fraction * wA, d);
+    const double axialRate = dot(vRel, n);
+    const V3 vShear = vRel - axialRate * n;
+    const V3 wRel = wB - wA;
+    const double wTwist = dot(wRel, n);
+    const V3 wBend = wRel - wTwist * n;
+    const double kn = f[kAxialStiffness][c], ks = f[kShearStiffness][c], kt = f[kTwistStiffness][c],
+                 kb = f[kBendStiffness][c];
+    fs = fs - (ks * dt) * vShear;
+    mb = mb - (kb * dt) * wBend;
+    const double mt = f[kTwistMoment + Current][c] - kt * dt * wTwist;
+    const double stretch = l - f[kRestLength][c];
+    const double N = kn * stretch;
+    const V3 force = fs - N * n;
+    const V3 moment = mb + mt * n;
+    const double shear = std::sqrt(dot(fs, fs)), bending = std::sqrt(dot(mb, mb)), torsion = std::abs(mt);
+    // N^2 / k_n = N u, and the compliances for the rest.
+    const double energy = 0.5 * (N * stretch + dot(fs, fs) * f[kShearCompliance][c] + dot(mb, mb) * f[kBendCompliance][c] +
+                                 mt * mt * f[kTwistCompliance][c]);
+    // Break test (generalBond books the breaks).
+    const double ratioT = N * f[kBreakScale0][c] + bending * f[kBreakScale0 + 1][c];
+    const double ratioC = -N * f[kBreakScale0 + 2][c] + bending * f[kBreakScale0 + 3][c];
+    const double ratioS = shear * f[kBreakScale0 + 4][c] + torsion * f[kBreakScale0 + 5][c];
+    const double worst = larger(ratioT, larger(ratioC, ratioS));
+    // Dashpots (zero when undamped), at the contact point.
+    const double cn = f[kDashpotAxial][c], cs = f[kDashpotAxial + 1][c], ct = f[kDashpotAxial + 2][c],
+                 cb = f[kDashpotAxial + 3][c];
+    const V3 dampForce = -(cn * axialRate) * n - cs * vShear;
+    const V3 dampMoment = -(ct * wTwist) * n - cb * wBend;
+    const double power = (cn * axialRate * axialRate + cs * dot(vShear, vShear) + ct * wTwist * wTwist +
+                          cb * dot(wBend, wBend)) * dt;
+    // Torques about the centres: (c - x_B) x F + M and (c - x_A) x (-F) - M.
+    const V3 totalForce = force + dampForce;
+    const V3 dCrossF = cross(d, totalForce);
+    const V3 torqueOnB = (fraction - 1.0) * dCrossF + moment + dampMoment;
+    const V3 torqueOnA = -(fraction * dCrossF) - moment - dampMoment;
+    // Written in every lane (a conditional store would keep a branch in the loop body, which
+    // must stay straight to vectorise): the history into the copy that the step writes, the
+    // loads over what a lane of another kind had (generalBond rewrites the lanes dropped). &
+    // and not &&, likewise.
+    const bool keep = (g.keep[c] != 0.0) & (worst < 1.0) & (phi2 < 1e-4);
+    setRow3(f, kNormalX + Next, c, n);
+    setRow3(f, kShearForceX + Next, c, fs);
+    setRow3(f, kBendingMomentX + Next, c, mb);
+    f[kTwistMoment + Next][c] = mt;
+    setRow3(f, kForceOnBX, c, totalForce);
+    setRow3(f, kTorqueOnAX, c, torqueOnA);
+    setRow3(f, kTorqueOnBX, c, torqueOnB);
+    f[kAxialForce][c] = N;
+    f[kShearMagnitude][c] = shear;
+    f[kTorsion][c] = torsion;
+    f[kBendingMagnitude][c] = bending;
+    f[kStrainEnergy][c] = energy;
+    g.dampingPower[c] = power;
+    g.keep[c] = keep ? 1.0 : 0.0;
+  }
+}
+
+/// Timoshenko beam of two centred ends (timoshenkoKernel with p = x). With the end frames
+/// E_A, E_B, the relative rotation q = E_A^-1 E_B and its half h = sqrt(q) (the mean frame
+/// E_m = E_A h), and a the smallest rotation from x to the chord in the mean frame, E_m^-1 e1:
+/// the element frame is E = E_m a, and the end rotations are theta_A = log(E^-1 E_A) =
+/// log(a^-1 h^-1), theta_B = log(E^-1 E_B) = log(a^-1 h). The same quantities as
+/// timoshenkoKernel's, without its atan2, its general two-vector arc, and without normalising
+/// h, a and E: each is kept as a multiple of the unit quaternion, which every step below
+/// allows (a rotation vector depends on v/w only, a sandwich q v q* is |q|^2 R v), so that the
+/// loop has one square root (the length) and three divisions on its dependency chain.
+template <bool Damped>
+AGRIDEM_ALWAYS_INLINE void timoshenkoCentredLanes(BondBlock& blk, BondGather& g, double dt) {
+  auto& f = blk.field;
+  const int count = blk.laneCount;
+  for (int c = 0; c < count; ++c) {
+    const V3 d{g.dx[c], g.dy[c], g.dz[c]};
+    const double l = std::sqrt(dot(d, d)), invL = 1.0 / l;
+    const V3 e1 = invL * d;
+    const Q4 frameA = Q4{g.qA[0][c], g.qA[1][c], g.qA[2][c], g.qA[3][c]} *
+                      Q4{f[kFrameAW][c], f[kFrameAW + 1][c], f[kFrameAW + 2][c], f[kFrameAW + 3][c]};
+    const Q4 frameB = Q4{g.qB[0][c], g.qB[1][c], g.qB[2][c], g.qB[3][c]} *
+                      Q4{f[kFrameBW][c], f[kFrameBW + 1][c], f[kFrameBW + 2][c], f[kFrameBW + 3][c]};
+    // Half the relative rotation, of the shorter of q and -q: sqrt(q) = (1 + w, v) / norm.
+    Q4 relative = conj(frameA) * frameB;
+    const double sign = relative.w < 0.0 ? -1.0 : 1.0;
+    const Q4 half{1.0 + sign * relative.w, sign * relative.x, sign * relative.y, sign * relative.z};
+    const Q4 mean = frameA * half;  // |mean|^2 = m
+    const double m = mean.w * mean.w + mean.x * mean.x + mean.y * mean.y + mean.z * mean.z;
+    // The chord in the mean frame times m: mean* e1 mean = (w^2 - |v|^2) e1 + 2 (v.e1) v - 2 w v x e1.
+    const V3 meanV{mean.x, mean.y, mean.z};
+    const V3 chord = (mean.w * mean.w - dot(meanV, meanV)) * e1 + (2.0 * dot(meanV, e1)) * meanV -
+                     (2.0 * mean.w) * cross(meanV, e1);
+    // The smallest rotation from x to it: (1 + x.e, x x e) = (1 + e.x, 0, -e.z, e.y) with
+    // e = chord / m, times m.
+    const Q4 arc{m + chord.x, 0.0, -chord.z, chord.y};
+    const Q4 toA = conj(arc) * conj(half), toB = conj(arc) * half;
+    const double invWA = 1.0 / toA.w, invWB = 1.0 / toB.w;
+    const double tA2 = (toA.x * toA.x + toA.y * toA.y + toA.z * toA.z) * invWA * invWA;
+    const double tB2 = (toB.x * toB.x + toB.y * toB.y + toB.z * toB.z) * invWB * invWB;
+    const V3 thA = smallRotationVector(toA, invWA, tA2), thB = smallRotationVector(toB, invWB, tB2);
+    // Local loads (timoshenkoKernel).
+    const double k1 = f[kAxialStiffness][c], k4 = f[kTwistStiffness][c], k5 = f[kBendStiffness][c],
+                 k6 = f[kBendCoupling][c];
+    const double u = l - f[kRestLength][c];
+    const double N = k1 * u;
+    const double twist = thB.x - thA.x;
+    const double T = k4 * twist;
+    const double mAz = k5 * thA.z + k6 * thB.z, mBz = k6 * thA.z + k5 * thB.z;
+    const double mAy = k5 * thA.y + k6 * thB.y, mBy = k6 * thA.y + k5 * thB.y;
+    const double vyB = (mAz + mBz) * invL, vzB = -(mAy + mBy) * invL;
+    // Element frame E = E_m a as a rotation matrix (the sandwich e v e* over |e|^2), and the
+    // loads in world.
+    const Q4 e = mean * arc;
+    const double ww = e.w * e.w, xx = e.x * e.x, yy = e.y * e.y, zz = e.z * e.z, xy = e.x * e.y, xz = e.x * e.z,
+                 yz = e.y * e.z, wx = e.w * e.x, wy = e.w * e.y, wz = e.w * e.z;
+    const double invE2 = 1.0 / (ww + xx + yy + zz), twoInvE2 = 2.0 * invE2;
+    const V3 axisX{(ww + xx - yy - zz) * invE2, (xy + wz) * twoInvE2, (xz - wy) * twoInvE2};
+    const V3 axisY{(xy - wz) * twoInvE2, (ww - xx + yy - zz) * invE2, (yz + wx) * twoInvE2};
+    const V3 axisZ{(xz + wy) * twoInvE2, (yz - wx) * twoInvE2, (ww - xx - yy + zz) * invE2};
+    const V3 force = -N * axisX + vyB * axisY + vzB * axisZ;
+    const V3 momentOnA = T * axisX - mAy * axisY - mAz * axisZ;
+    const V3 momentOnB = -T * axisX - mBy * axisY - mBz * axisZ;
+    const double shear = std::sqrt(vyB * vyB + vzB * vzB), torsion = std::abs(T);
+    const double bending = std::sqrt(larger(mAy * mAy + mAz * mAz, mBy * mBy + mBz * mBz));
+    const double energy = 0.5 * k1 * u * u + 0.5 * k4 * twist * twist +
+                          0.5 * (k5 * (thA.z * thA.z + thB.z * thB.z) + 2.0 * k6 * thA.z * thB.z) +
+                          0.5 * (k5 * (thA.y * thA.y + thB.y * thB.y) + 2.0 * k6 * thA.y * thB.y);
+    const double ratioT = N * f[kBreakScale0][c] + bending * f[kBreakScale0 + 1][c];
+    const double ratioC = -N * f[kBreakScale0 + 2][c] + bending * f[kBreakScale0 + 3][c];
+    const double ratioS = shear * f[kBreakScale0 + 4][c] + torsion * f[kBreakScale0 + 5][c];
+    const double worst = larger(ratioT, larger(ratioC, ratioS));
+    V3 totalForce = force, torqueOnA = momentOnA, torqueOnB = momentOnB;
+    double power = 0.0;
+    if constexpr (Damped) {
+      // Dashpots at the chord mid-point on rates that vanish under rigid motion.
+      const V3 dv{g.dvx[c], g.dvy[c], g.dvz[c]};
+      const V3 wA{g.wAx[c], g.wAy[c], g.wAz[c]}, wB{g.wBx[c], g.wBy[c], g.wBz[c]};
+      const V3 rate = dv - cross(0.5 * (wA + wB), d);
+      const double axialRate = dot(dv, e1);
+      const V3 shearRate = rate - dot(rate, e1) * e1;
+      const V3 wRel = wB - wA;
+      const double wTwist = dot(wRel, e1);
+      const V3 wBend = wRel - wTwist * e1;
+      const double cn = f[kDashpotAxial][c], cs = f[kDashpotAxial + 1][c], ct = f[kDashpotAxial + 2][c],
+                   cb = f[kDashpotAxial + 3][c];
+      const V3 dampForce = -(cn * axialRate) * e1 - cs * shearRate;
+      const V3 dampMoment = -(ct * wTwist) * e1 - cb * wBend;
+      power = (cn * axialRate * axialRate + cs * dot(shearRate, shearRate) + ct * wTwist * wTwist +
+               cb * dot(wBend, wBend)) * dt;
+      // Torques of the dashpot force at the mid-point: (mid - x_B) x F_d = -d/2 x F_d, and
+      // -(mid - x_A) x F_d = -d/2 x F_d.
+      const V3 halfDCrossF = cross(0.5 * d, dampForce);
+      totalForce = force + dampForce;
+      torqueOnB = momentOnB - halfDCrossF + dampMoment;
+      torqueOnA = momentOnA - halfDCrossF - dampMoment;
+    }
+    // Written in every lane, as in parallelCentredLanes.
+    const bool keep = (g.keep[c] != 0.0) & (worst < 1.0) & (chord.x > 0.0) & (toA.w > 0.0) & (toB.w > 0.0) &
+                      (tA2 < 1e-2) & (tB2 < 1e-2);
+    setRow3(f, kForceOnBX, c, totalForce);
+    setRow3(f, kTorqueOnAX, c, torqueOnA);
+    setRow3(f, kTorqueOnBX, c, torqueOnB);
+    f[kAxialForce][c] = N;
+    f[kShearMagnitude][c] = shear;
+    f[kTorsion][c] = torsion;
+    f[kBendingMagnitude][c] = bending;
+    f[kStrainEnergy][c] = energy;
+    g.dampingPower[c] = power;
+    g.keep[c] = keep ? 1.0 : 0.0;
+  }
+}
+
+/// The bonds of one block: gather the ends, run the centred kernels over the lanes, then in
+/// bond order add the kept lanes' loads to the particles and hand the others to generalBond.
+/// Built for x86-64-v3 besides the baseline (AGRIDEM_HOT_CLONES): the lane loops then run four
+/// bonds at a time.
+AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool anyDamped, BondTotals& totals) {
+  BondTable& bt = s.bonds;
+  BondBlock& blk = bt.blocks[blockIndex];
+  const int count = blk.laneCount;
+  const Vec3* position = s.position.data();
+  const Vec3* velocity = s.velocity.data();
+  const Vec3* angularVelocity = s.angularVelocity.data();
+  const Quat* orientation = s.orientation.data();
+  BondGather g;
+  const bool parallel = blk.parallelCentredCount > 0, timoshenko = blk.timoshenkoCentredCount > 0;
+  // Gather. A lane of another kind (or broken) is computed from its particles' data as well
+  // and dropped.
+  for (int c = 0; c < count; ++c) {
+    const int a = blk.particleA[c], b = blk.particleB[c];
+    g.dx[c] = position[b].x() - position[a].x();
+    g.dy[c] = position[b].y() - position[a].y();
+    g.dz[c] = position[b].z() - position[a].z();
+    if (parallel || anyDamped) {
+      g.dvx[c] = velocity[b].x() - velocity[a].x();
+      g.dvy[c] = velocity[b].y() - velocity[a].y();
+      g.dvz[c] = velocity[b].z() - velocity[a].z();
+      g.wAx[c] = angularVelocity[a].x();
+      g.wAy[c] = angularVelocity[a].y();
+      g.wAz[c] = angularVelocity[a].z();
+      g.wBx[c] = angularVelocity[b].x();
+      g.wBy[c] = angularVelocity[b].y();
+      g.wBz[c] = angularVelocity[b].z();
+    }
+    if (timoshenko) {
+      const Quat& qa = orientation[a];
+      const Quat& qb = orientation[b];
+      g.qA[0][c] = qa.w();
+      g.qA[1][c] = qa.x();
+      g.qA[2][c] = qa.y();
+      g.qA[3][c] = qa.z();
+      g.qB[0][c] = qb.w();
+      g.qB[1][c] = qb.x();
+      g.qB[2][c] = qb.y();
+      g.qB[3][c] = qb.z();
+    }
+  }
+  const double dt = s.dt;
+  // The kernels write every lane of their rows. Saved first: in a block of both laws, the
+  // loads that the Timoshenko kernel overwrites in the lanes that the parallel one kept.
+  constexpr int kLoadRows = kBondFieldCount - kForceOnBX;
+  double savedLoads[kLoadRows][kBondBlockSize];
+  double kept[kBondBlockSize] = {};
+  double power[kBondBlockSize] = {};
+  auto& f = blk.field;
+  if (parallel) {
+    for (int c = 0; c < count; ++c) g.keep[c] = blk.lane[c] == BondLane::ParallelCentred ? 1.0 : 0.0;
+    if (bt.historyOffset == 0) parallelCentredLanes<0>(blk, g, dt);
+    else parallelCentredLanes<kHistoryRows>(blk, g, dt);
+    for (int c = 0; c < count; ++c) {
+      kept[c] = g.keep[c];
+      power[c] = g.dampingPower[c];
+    }
+  }
+  if (timoshenko) {
+    if (parallel) {
+      for (int r = 0; r < kLoadRows; ++r)
+        for (int c = 0; c < count; ++c) savedLoads[r][c] = f[kForceOnBX + r][c];
+    }
+    for (int c = 0; c < count; ++c) g.keep[c] = blk.lane[c] == BondLane::TimoshenkoCentred ? 1.0 : 0.0;
+    if (anyDamped) timoshenkoCentredLanes<true>(blk, g, dt);
+    else timoshenkoCentredLanes<false>(blk, g, dt);
+    for (int c = 0; c < count; ++c) {
+      if (g.keep[c] != 0.0) {
+        kept[c] = 1.0;
+        power[c] = g.dampingPower[c];
+      } else if (kept[c] != 0.0) {
+        for (int r = 0; r < kLoadRows; ++r) f[kForceOnBX + r][c] = savedLoads[r][c];
+      }
+    }
+  }
+  // Scatter, in bond order.
+  Vec3* force = s.force.data();
+  Vec3* torque = s.torque.data();
+  const int firstBond = blockIndex * kBondBlockSize;
+  for (int c = 0; c < count; ++c) {
+    if (kept[c] == 0.0) {
+      if (blk.lane[c] != BondLane::Inactive) generalBond(s, firstBond + c, blk, c, totals);
+      continue;
+    }
+    ++bt.centredBondSteps;
+    const int a = blk.particleA[c], b = blk.particleB[c];
+    const Vec3 forceOnB(f[kForceOnBX][c], f[kForceOnBX + 1][c], f[kForceOnBX + 2][c]);
+    force[a] -= forceOnB;
+    force[b] += forceOnB;
+    torque[a] += Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);
+    torque[b] += Vec3(f[kTorqueOnBX][c], f[kTorqueOnBX + 1][c], f[kTorqueOnBX + 2][c]);
+    totals.elastic += f[kStrainEnergy][c];
+    totals.damping += power[c];
+  }
+}
+
 }  // namespace
 
 void computeBondForces(WorldState& s) {
   BondTable& bt = s.bonds;
   bt.events.clear();
+  bt.loadsCurrent = false;
   s.energy.bondElastic = 0.0;
-  const int n = static_cast<int>(bt.particleA.size());
-  if (n == 0) return;
-  const double dt = s.dt;
-  double elastic = 0.0, damping = 0.0, breakage = 0.0;
-  BondKernelOut out;
-  for (int k = 0; k < n; ++k) {
-    if (bt.state[k] != BondState::Intact) continue;
-    const int a = bt.particleA[k], b = bt.particleB[k];
-    const BondTypeDef& t = s.def.bondTypes[bt.type[k]];
-    const Vec3 pA = s.position[a] + s.orientation[a] * bt.localAttachA[k];
-    const Vec3 pB = s.position[b] + s.orientation[b] * bt.localAttachB[k];
-    if (t.law == BondLaw::ParallelBond) parallelBondKernel(s, k, pA, pB, out);
-    else timoshenkoKernel(s, k, pA, pB, out);
+  if (bt.particleA.empty()) return;
+  // Dashpots in any bond type: the Timoshenko lanes gather velocities only then.
+  bool anyDamped = false;
+  for (const BondTypeDef& t : s.def.bondTypes) anyDamped = anyDamped || t.dampingCoefficient > 0.0;
+  BondTotals totals;
+  const int blockCount = static_cast<int>(bt.blocks.size());
+  for (int i = 0; i < blockCount; ++i) {
+    BondBlock& blk = bt.blocks[i];
+    if (bt.generalKernelOnly) {
+      for (int c = 0; c < blk.laneCount; ++c)
+        if (blk.lane[c] != BondLane::Inactive) generalBond(s, i * kBondBlockSize + c, blk, c, totals);
+    } else {
+      processBondBlock(s, i, anyDamped, totals);
+    }
+  }
+  bt.historyOffset = kHistoryRows - bt.historyOffset;  // this step's history is now current
+  s.energy.bondElastic = totals.elastic;
+  s.energy.dissipatedBondDamping += totals.damping;
+  s.energy.lostBondBreakage += totals.breakage;
+}
 
-    // Break test on the elastic loads (model.md §5), largest end values:
-    // tension N/A + |M_b| r_b/I, compression -N/A + |M_b| r_b/I, shear |V|/A + |T| r_b/J,
-    // each over its strength (scales precomputed in breakScale).
-    const std::array<double, 6>& sc = bt.breakScale[k];
-    const double ratioT = out.axial * sc[0] + out.bending * sc[1];
-    const double ratioC = -out.axial * sc[2] + out.bending * sc[3];
-    const double ratioS = out.shear * sc[4] + out.torsion * sc[5];
-    const double worst = std::max({ratioT, ratioC, ratioS});
-    if (worst >= 1.0) {
-      BondBrokenEvent e;
-      e.bondIndex = k;
-      e.particleA = a;
-      e.particleB = b;
-      e.mode = worst == ratioT ? BondBreakMode::Tension : (worst == ratioC ? BondBreakMode::Compression : BondBreakMode::Shear);
-      e.time = s.time + dt;
-      e.position = 0.5 * (pA + pB);
-      e.strainEnergy = out.energy;
-      e.stressRatio = worst;
-      bt.events.push_back(e);
-      bt.history.push_back(e);
-      bt.state[k] = BondState::Broken;
-      bt.loads[k] = BondLoads{};
-      --bt.intactCount;
-      breakage += out.energy;
-      // From now on the two particles meet through the contact law.
-      for (int i = s.firstSphere[a]; i < s.firstSphere[a + 1]; ++i) {
-        for (int j = s.firstSphere[b]; j < s.firstSphere[b + 1]; ++j) {
-          auto it = std::lower_bound(s.excludedPairs.begin(), s.excludedPairs.end(), pairKey(i, j));
-          if (it != s.excludedPairs.end() && *it == pairKey(i, j)) s.excludedPairs.erase(it);
-        }
-      }
-      s.needRebuild = true;
+void updateBondLoads(WorldState& s) {
+  BondTable& bt = s.bonds;
+  if (bt.loadsCurrent) return;
+  const int n = static_cast<int>(bt.particleA.size());
+  for (int k = 0; k < n; ++k) {
+    BondLoads& L = bt.loads[k];
+    if (bt.state[k] != BondState::Intact) {
+      L = BondLoads{};
       continue;
     }
-
-    // Damping per degree of freedom, on rates that vanish under rigid motion; applied at
-    // the damping point (forces) and as couples (moments), so sum F = sum M = 0.
-    Vec3 dampForceOnB = Vec3::Zero(), dampMomentOnB = Vec3::Zero();
-    if (t.dampingCoefficient > 0.0) {
-      const Vec3 wRel = s.angularVelocity[b] - s.angularVelocity[a];
-      const double wTwist = wRel.dot(out.axis);
-      const Vec3 wBend = wRel - wTwist * out.axis;
-      if (t.dampingConvention == BondDampingConvention::FractionOfCritical) {
-        const auto [cn, cs, ct, cb] = bt.dashpot[k];
-        dampForceOnB = -cn * out.axialRate * out.axis - cs * out.shearRate;
-        dampMomentOnB = -ct * wTwist * out.axis - cb * wBend;
-        damping += (cn * out.axialRate * out.axialRate + cs * out.shearRate.squaredNorm() +
-                    ct * wTwist * wTwist + cb * wBend.squaredNorm()) * dt;
-      } else {
-        // Local damping: alpha |elastic load| against the rate of each degree of freedom.
-        const double alpha = t.dampingCoefficient;
-        auto direction = [](const Vec3& v) { const double m = v.norm(); return m > 0.0 ? Vec3(v / m) : Vec3::Zero(); };
-        const double sgnAxial = out.axialRate > 0.0 ? 1.0 : (out.axialRate < 0.0 ? -1.0 : 0.0);
-        const double sgnTwist = wTwist > 0.0 ? 1.0 : (wTwist < 0.0 ? -1.0 : 0.0);
-        dampForceOnB = -alpha * std::abs(out.axial) * sgnAxial * out.axis - alpha * out.shear * direction(out.shearRate);
-        dampMomentOnB = -alpha * out.torsion * sgnTwist * out.axis - alpha * out.bending * direction(wBend);
-        damping += alpha * (std::abs(out.axial * out.axialRate) + out.shear * out.shearRate.norm() +
-                            out.torsion * std::abs(wTwist) + out.bending * wBend.norm()) * dt;
-      }
-    }
-
-    // Gather onto the two particles: torques about each centre of mass.
-    BondLoads& L = bt.loads[k];
-    L.forceOnB = out.forceOnB + dampForceOnB;
+    const auto& f = bt.blocks[k / kBondBlockSize].field;
+    const int c = k % kBondBlockSize;
+    L.forceOnB = Vec3(f[kForceOnBX][c], f[kForceOnBX + 1][c], f[kForceOnBX + 2][c]);
     L.forceOnA = -L.forceOnB;
-    L.torqueOnB = (out.pointB - s.position[b]).cross(out.forceOnB) + out.momentOnB +
-                  (out.dampingPoint - s.position[b]).cross(dampForceOnB) + dampMomentOnB;
-    L.torqueOnA = (out.pointA - s.position[a]).cross(-out.forceOnB) + out.momentOnA -
-                  (out.dampingPoint - s.position[a]).cross(dampForceOnB) - dampMomentOnB;
-    L.axialForce = out.axial;
-    L.shearForce = out.shear;
-    L.torsion = out.torsion;
-    L.bendingMoment = out.bending;
-    L.strainEnergy = out.energy;
-    s.force[a] += L.forceOnA;
-    s.force[b] += L.forceOnB;
-    s.torque[a] += L.torqueOnA;
-    s.torque[b] += L.torqueOnB;
-    elastic += out.energy;
+    L.torqueOnA = Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);
+    L.torqueOnB = Vec3(f[kTorqueOnBX][c], f[kTorqueOnBX + 1][c], f[kTorqueOnBX + 2][c]);
+    L.axialForce = f[kAxialForce][c];
+    L.shearForce = f[kShearMagnitude][c];
+    L.torsion = f[kTorsion][c];
+    L.bendingMoment = f[kBendingMagnitude][c];
+    L.strainEnergy = f[kStrainEnergy][c];
   }
-  s.energy.bondElastic = elastic;
-  s.energy.dissipatedBondDamping += damping;
-  s.energy.lostBondBreakage += breakage;
+  bt.loadsCurrent = true;
 }
 
 void applyParticleLoads(WorldState& s) {
@@ -753,7 +1252,12 @@ BondInfo World::bondInfo(int k) const {
   info.shearStrength = bt.shearStrength[k];
   return info;
 }
-std::span<const BondLoads> World::bondLoads() const { return m_state->bonds.loads; }
+std::span<const BondLoads> World::bondLoads() const {
+  // Filled from the blocks on the first call after a step (the step itself keeps the loads in
+  // its blocks only).
+  updateBondLoads(*m_state);
+  return m_state->bonds.loads;
+}
 std::span<const BondBrokenEvent> World::bondBrokenEvents() const { return m_state->bonds.events; }
 std::span<const BondBrokenEvent> World::bondBreakHistory() const { return m_state->bonds.history; }
 double World::bondCriticalTimeStep() const {

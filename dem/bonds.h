@@ -30,6 +30,60 @@ struct WorldState;  // dem/world_state.h
 /// State of one bond.
 enum class BondState : uint8_t { Intact, Broken };
 
+/// How the step computes one bond (BondBlock::lane).
+enum class BondLane : uint8_t {
+  Inactive,            ///< broken, or past the last bond of the last block
+  ParallelCentred,     ///< parallel bond, both ends attached at their centres of mass (spheres)
+  TimoshenkoCentred,   ///< Timoshenko beam, both ends attached at their centres of mass
+  ParallelGeneral,     ///< parallel bond through an attachment point off a centre of mass, or local damping
+  TimoshenkoGeneral,   ///< likewise for the Timoshenko beam
+};
+
+/// Number of consecutive bonds in one BondBlock.
+inline constexpr int kBondBlockSize = 64;
+
+/// Per-bond doubles of a BondBlock (rows of BondBlock::field). Constants copied from the bond
+/// table at creation, the parallel bond's history, and the loads of the last step.
+enum BondField : int {
+  // Constants. Stiffnesses: BondTable::stiffness[0], [1], [3], [4], [5].
+  kAxialStiffness, kShearStiffness, kTwistStiffness, kBendStiffness, kBendCoupling,
+  kRestLength,        ///< L (unit: m)
+  kContactFraction,   ///< r_A / (r_A + r_B)
+  kBreakScale0,       ///< BondTable::breakScale, 6 rows
+  kDashpotAxial = kBreakScale0 + 6,  ///< BondTable::dashpot, 4 rows: axial, shear, twist, bending
+  kFrameAW = kDashpotAxial + 4,      ///< BondTable::localFrameA as w, x, y, z (Timoshenko)
+  kFrameBW = kFrameAW + 4,           ///< BondTable::localFrameB as w, x, y, z
+  /// ParallelBond: 1/(k_s A), 1/(k_s J), 1/(k_n I) for the strain energy (unit: m/N, 1/(N m))
+  kShearCompliance = kFrameBW + 4, kTwistCompliance, kBendCompliance,
+  // ParallelBond history (unused by TimoshenkoBeam), world frame, in two copies: the current
+  // one at these rows + BondTable::historyOffset; the step writes the other one.
+  kNormalX,                          ///< unit normal A -> B of the last step, 3 rows
+  kShearForceX = kNormalX + 3,       ///< elastic shear force on B (unit: N, in the bond plane), 3 rows
+  kBendingMomentX = kShearForceX + 3,  ///< elastic bending moment on B (unit: N m, in the plane), 3 rows
+  kTwistMoment = kBendingMomentX + 3,  ///< elastic twisting moment on B along the normal (unit: N m)
+  kHistoryRows = kTwistMoment + 1 - kNormalX,  ///< rows of one copy of the history
+  // Loads of the last step (BondLoads; forceOnA = -forceOnB), world frame:
+  kForceOnBX = kNormalX + 2 * kHistoryRows,  ///< total force on B, damping included (unit: N), 3 rows
+  kTorqueOnAX = kForceOnBX + 3,       ///< total torque on A about its centre of mass (unit: N m), 3 rows
+  kTorqueOnBX = kTorqueOnAX + 3,      ///< on B, 3 rows
+  kAxialForce = kTorqueOnBX + 3,      ///< BondLoads::axialForce .. strainEnergy, 5 rows
+  kShearMagnitude, kTorsion, kBendingMagnitude, kStrainEnergy,
+  kBondFieldCount
+};
+
+/// The step's data of kBondBlockSize consecutive bonds: bond k is lane k % kBondBlockSize of
+/// block k / kBondBlockSize. One array of lanes per field, so that the step's loop over the
+/// lanes of a block vectorises (dem/bonds.cpp).
+struct BondBlock {
+  int laneCount = 0;                    ///< bonds in this block (kBondBlockSize but in the last)
+  int parallelCentredCount = 0;         ///< lanes of kind ParallelCentred
+  int timoshenkoCentredCount = 0;       ///< lanes of kind TimoshenkoCentred
+  BondLane lane[kBondBlockSize] = {};
+  int particleA[kBondBlockSize] = {};
+  int particleB[kBondBlockSize] = {};
+  double field[kBondFieldCount][kBondBlockSize] = {};
+};
+
 /// Every bond of the World, SoA; all arrays are per bond, parallel, in creation order
 /// (explicit WorldDef::bonds first, then the touching pairs found at creation, sorted by
 /// particle pair). Broken bonds stay in the table with state Broken.
@@ -62,13 +116,24 @@ struct BondTable {
   /// Dashpot coefficients of the FractionOfCritical convention, 2 zeta sqrt(k m*) per degree of
   /// freedom: {axial, shear (N s/m), twist, bending (N m s)}; zero for the other convention.
   std::vector<std::array<double, 4>> dashpot;
-  // ParallelBond history (unused by TimoshenkoBeam):
-  std::vector<Vec3> shearForce;        ///< elastic shear force on B (unit: N, world, in the bond plane)
-  std::vector<Vec3> bendingMoment;     ///< elastic bending moment on B (unit: N m, world, in the plane)
-  std::vector<double> twistMoment;     ///< elastic twisting moment on B along the normal (unit: N m)
-  std::vector<Vec3> lastNormal;        ///< unit normal A -> B of the last step (world)
+  /// The step's per-bond data in blocks of kBondBlockSize bonds: the constants above that the
+  /// kernels read, the parallel bond's history, and the last step's loads.
+  std::vector<BondBlock> blocks;
+  /// 0 or kHistoryRows: which copy of the parallel bond's history in the blocks is current.
+  /// The step reads it and writes the other in every lane (so that the vectorised loop needs
+  /// no conditional stores, and a lane it hands to the general kernel still finds the last
+  /// step's history), then swaps.
+  int historyOffset = 0;
+  /// Test hook: every bond through the general kernel (the one for attachment points off the
+  /// centre of mass), so that tests can compare it with the centred kernels on the same world.
+  bool generalKernelOnly = false;
+  /// Bond-steps computed by the centred kernels since creation (the rest took the general one).
+  int64_t centredBondSteps = 0;
   // Output of the last step:
+  /// Loads per bond (World::bondLoads), filled from the blocks when asked: valid when
+  /// loadsCurrent, else stale.
   std::vector<BondLoads> loads;
+  bool loadsCurrent = true;
   std::vector<BondBrokenEvent> events;   ///< bonds broken in the last step
   std::vector<BondBrokenEvent> history;  ///< every break since creation
   int intactCount = 0;
@@ -92,6 +157,9 @@ void createBonds(WorldState& s);
 /// to s.force / s.torque), energy terms, break test and events. Called by World::step
 /// between computePairForces and computeWallForces.
 void computeBondForces(WorldState& s);
+
+/// Fills s.bonds.loads from the blocks if it is stale (World::bondLoads).
+void updateBondLoads(WorldState& s);
 
 /// Adds the external loads of World::setParticleLoad to s.force / s.torque (part of the
 /// bondForces stage).

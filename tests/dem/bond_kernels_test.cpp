@@ -1,0 +1,266 @@
+// The centred bond kernels of dem/bonds.cpp (bonds whose two ends are attached at the centres
+// of mass, computed a block of bonds at a time) against the general kernel (any attachment
+// point, one bond at a time), which BondTable::generalKernelOnly forces on a twin World: same
+// loads, trajectories and breaks, for both laws, both dashpot conventions, blocks that mix
+// the laws and the general lanes of clumps, and the states the centred kernels hand over
+// (large turns in one step, large bends, breaks).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "dem/bonds.h"
+#include "dem/dem.h"
+#include "dem/world_state.h"
+
+namespace dem {
+namespace {
+
+constexpr double kR = 5e-3;  // sphere radius (m)
+
+BondTypeDef bondType(BondLaw law, double damping = 0.0,
+                     BondDampingConvention convention = BondDampingConvention::FractionOfCritical) {
+  BondTypeDef b;
+  b.name = "test";
+  b.law = law;
+  b.youngsModulus = 1e9;
+  b.poissonRatio = 0.3;
+  b.dampingCoefficient = damping;
+  b.dampingConvention = convention;
+  return b;
+}
+
+/// A block of nx x ny x nz touching spheres (spacing 2 kR), every lattice neighbour pair
+/// bonded explicitly, bond m of type m % types.size(). With `clumps`, every seventh site is a
+/// two-sphere clump (a second sphere sticking out along z), whose bonds attach at its first
+/// sphere, off its centre of mass: general lanes inside the blocks.
+WorldDef latticeDef(int nx, int ny, int nz, const std::vector<BondTypeDef>& types, bool clumps) {
+  WorldDef def;
+  def.materials.push_back(MaterialDef{"sphere", 1000.0, 1e9, 0.3});
+  def.interactions.push_back(InteractionDef{0, 0, 0.5, 0.3, 0.0});
+  def.templates.push_back(TemplateDef{"sphere", {SphereDef{Vec3::Zero(), kR}}, 0});
+  def.templates.push_back(TemplateDef{"clump", {SphereDef{Vec3::Zero(), kR}, SphereDef{Vec3(0, 0, 0.8 * kR), 0.5 * kR}}, 0});
+  auto site = [&](int i, int j, int k) { return (k * ny + j) * nx + i; };
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int t = clumps && site(i, j, k) % 7 == 3 ? 1 : 0;
+        def.particles.push_back(ParticleDef{t, 2.0 * kR * Vec3(i, j, k), Quat::Identity(), Vec3::Zero(), Vec3::Zero()});
+      }
+  int m = 0;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const int neighbours[3] = {i + 1 < nx ? site(i + 1, j, k) : -1, j + 1 < ny ? site(i, j + 1, k) : -1,
+                                   k + 1 < nz ? site(i, j, k + 1) : -1};
+        for (int other : neighbours) {
+          if (other < 0) continue;
+          def.bonds.push_back(BondDef{site(i, j, k), other, 0, 0, m % static_cast<int>(types.size())});
+          ++m;
+        }
+      }
+  def.bondTypes = types;
+  def.gravity.setZero();
+  def.timeStep = 2e-7;
+  return def;
+}
+
+/// Gives every particle the same random velocity and angular velocity in both worlds.
+void shake(World& a, World& b, double speed, double spin, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < a.particleCount(); ++i) {
+    const Vec3 v = speed * Vec3(u(rng), u(rng), u(rng)), w = spin * Vec3(u(rng), u(rng), u(rng));
+    a.setParticleVelocity(i, v, w);
+    b.setParticleVelocity(i, v, w);
+  }
+}
+
+/// Differences of two worlds' bond loads: per quantity (force on B, the two torques, the five
+/// scalars) the largest value over the bonds of the first and the largest difference, kept
+/// over the calls (a trajectory).
+struct LoadComparison {
+  static constexpr int kQuantities = 8;
+  double scale[kQuantities] = {}, diff[kQuantities] = {};
+
+  void add(const World& a, const World& b) {
+    const auto la = a.bondLoads(), lb = b.bondLoads();
+    for (size_t k = 0; k < la.size(); ++k) {
+      const BondLoads &x = la[k], &y = lb[k];
+      const double values[kQuantities][2] = {
+          {x.forceOnB.norm(), (x.forceOnB - y.forceOnB).norm()},
+          {x.torqueOnA.norm(), (x.torqueOnA - y.torqueOnA).norm()},
+          {x.torqueOnB.norm(), (x.torqueOnB - y.torqueOnB).norm()},
+          {std::abs(x.axialForce), std::abs(x.axialForce - y.axialForce)},
+          {x.shearForce, std::abs(x.shearForce - y.shearForce)},
+          {x.torsion, std::abs(x.torsion - y.torsion)},
+          {x.bendingMoment, std::abs(x.bendingMoment - y.bendingMoment)},
+          {x.strainEnergy, std::abs(x.strainEnergy - y.strainEnergy)}};
+      for (int q = 0; q < kQuantities; ++q) {
+        scale[q] = std::max(scale[q], values[q][0]);
+        diff[q] = std::max(diff[q], values[q][1]);
+      }
+    }
+  }
+  /// The largest difference relative to its quantity's largest value.
+  double worst() const {
+    double w = 0.0;
+    for (int q = 0; q < kQuantities; ++q) w = std::max(w, diff[q] / std::max(scale[q], 1e-300));
+    return w;
+  }
+};
+
+struct Config {
+  const char* name;
+  std::vector<BondTypeDef> types;
+  bool clumps;
+  double tolerance;  ///< of LoadComparison::worst
+};
+
+std::vector<Config> configs() {
+  const BondLaw P = BondLaw::ParallelBond, T = BondLaw::TimoshenkoBeam;
+  const auto local = BondDampingConvention::LocalForceFraction;
+  return {
+      {"parallel, undamped", {bondType(P)}, false, 1e-9},
+      {"Timoshenko, undamped", {bondType(T)}, false, 1e-9},
+      {"parallel, dashpots", {bondType(P, 0.3)}, false, 1e-9},
+      {"Timoshenko, dashpots", {bondType(T, 0.3)}, false, 1e-9},
+      {"both laws, dashpots, clumps", {bondType(P), bondType(T, 0.3), bondType(P, 0.3), bondType(T)}, true, 1e-9},
+      // Local damping (general lanes in both worlds) turns the round-off of rates near zero
+      // into differences of their direction, alpha |load| (rate / |rate|): 1e-9 to 1e-8 of the
+      // torques. An error in mixing the lanes would be of order 1.
+      {"both laws, both conventions, clumps", {bondType(P), bondType(T, 0.3), bondType(P, 0.3), bondType(T, 0.2, local)},
+       true, 1e-7},
+  };
+}
+
+TEST(BondKernels, CentredKernelsMatchGeneralKernelOverATrajectory) {
+  // 4 x 4 x 5 spheres (184 bonds: three blocks, the last one partly filled), shaken at random
+  // and left to ring for 400 steps. The two kernels differ by the order of their operations
+  // only: the positions agree to round-off (1e-17 m) at the end, and the loads to round-off
+  // at every step. Round-off here: N = k1 (l - L) with k1 = 8e6 N/m turns 1e-17 m into 1e-10
+  // N, and l - L is 1e-4 l (the forces are 1e-10 of the largest, the torques 1e-11).
+  for (const Config& config : configs()) {
+    const WorldDef def = latticeDef(4, 4, 5, config.types, config.clumps);
+    World centred(def), general(def);
+    general.stateUnchecked().bonds.generalKernelOnly = true;
+    ASSERT_EQ(centred.bondCount(), 184);
+    shake(centred, general, 0.05, 30.0, 11);
+    LoadComparison loads;
+    for (int step = 0; step < 400; ++step) {
+      ASSERT_EQ(centred.step(), kStepOk) << config.name;
+      ASSERT_EQ(general.step(), kStepOk) << config.name;
+      loads.add(centred, general);
+    }
+    const double worst = loads.worst(), largestLoad = loads.scale[0];
+    double positionDiff = 0.0;
+    for (int i = 0; i < centred.particleCount(); ++i)
+      positionDiff = std::max(positionDiff, (centred.positions()[i] - general.positions()[i]).norm());
+    const EnergyTerms ec = centred.energy(), eg = general.energy();
+    std::printf("%s: largest bond force %.3e N, load difference %.2e (relative), position difference %.2e m\n",
+                config.name, largestLoad, worst, positionDiff);
+    EXPECT_GT(largestLoad, 1e-2) << config.name;  // the bonds are loaded
+    EXPECT_LT(worst, config.tolerance) << config.name;
+    EXPECT_LT(positionDiff, 1e-14) << config.name;
+    EXPECT_NEAR(ec.bondElastic, eg.bondElastic, 1e-9 * eg.bondElastic) << config.name;
+    EXPECT_NEAR(ec.dissipatedBondDamping, eg.dissipatedBondDamping, 1e-9 * eg.dissipatedBondDamping + 1e-300)
+        << config.name;
+    // Each world took its own kernel: the centred one for every lane it covers (the lanes
+    // of clumps and local damping take the general one there too).
+    EXPECT_GT(centred.stateUnchecked().bonds.centredBondSteps, 0) << config.name;
+    EXPECT_EQ(general.stateUnchecked().bonds.centredBondSteps, 0) << config.name;
+  }
+}
+
+TEST(BondKernels, BreaksAreTheSameEvents) {
+  // Weak bonds shaken hard: the same bonds break in the same step, mode and order.
+  std::vector<BondTypeDef> types = {bondType(BondLaw::ParallelBond, 0.1), bondType(BondLaw::TimoshenkoBeam, 0.1)};
+  for (BondTypeDef& t : types) t.maxTensileStress = t.maxCompressiveStress = t.maxShearStress = 4e5;
+  const WorldDef def = latticeDef(4, 4, 5, types, true);
+  World centred(def), general(def);
+  general.stateUnchecked().bonds.generalKernelOnly = true;
+  shake(centred, general, 0.3, 100.0, 5);
+  for (int step = 0; step < 400; ++step) {
+    centred.step();
+    general.step();
+  }
+  const auto hc = centred.bondBreakHistory(), hg = general.bondBreakHistory();
+  std::printf("breaks: %zu of %d bonds\n", hc.size(), centred.bondCount());
+  EXPECT_GT(hc.size(), 10u);
+  EXPECT_LT(hc.size(), 150u);
+  ASSERT_EQ(hc.size(), hg.size());
+  for (size_t e = 0; e < hc.size(); ++e) {
+    EXPECT_EQ(hc[e].bondIndex, hg[e].bondIndex) << e;
+    EXPECT_EQ(hc[e].mode, hg[e].mode) << e;
+    EXPECT_EQ(hc[e].time, hg[e].time) << e;
+    EXPECT_NEAR(hc[e].strainEnergy, hg[e].strainEnergy, 1e-9 * hg[e].strainEnergy) << e;
+  }
+  EXPECT_EQ(centred.intactBondCount(), general.intactBondCount());
+  // Broken bonds report zero loads.
+  for (const BondBrokenEvent& e : hc) EXPECT_EQ(centred.bondLoads()[e.bondIndex].forceOnB, Vec3::Zero());
+  LoadComparison loads;
+  loads.add(centred, general);
+  EXPECT_LT(loads.worst(), 1e-9);
+}
+
+TEST(BondKernels, LargeStepRotationsAreHandedOverExactly) {
+  // One bond, one step from set states: the second end turned by `angle` about a skew axis
+  // (bends and twists beyond the centred kernels' series) and spinning at `spin` (a turn of
+  // spin * dt about the normal in the step: beyond 0.01 rad the parallel bond's series stops).
+  // The centred World must give the general kernel's loads, and take it where it should.
+  struct Case { double angle, spin; bool centredExpected; };
+  // (Series up to an end rotation of 0.2 rad from the element frame, whose x axis stays on the
+  // chord: here end B's whole bend.)
+  const Case cases[] = {{0.01, 0.0, true}, {0.15, 0.0, true}, {0.3, 0.0, false}, {0.5, 0.0, false},
+                        {1.5, 0.0, false}, {2.5, 0.0, false}, {0.0, 5e3, true}, {0.0, 2e4, false},
+                        {0.0, 3e6, false}};
+  const Vec3 axis = Vec3(0.3, -0.8, 0.5).normalized();
+  for (BondLaw law : {BondLaw::TimoshenkoBeam, BondLaw::ParallelBond}) {
+    for (const Case& c : cases) {
+      WorldDef def = latticeDef(2, 1, 1, {bondType(law)}, false);
+      def.timeStep = 1e-6;
+      World centred(def), general(def);
+      general.stateUnchecked().bonds.generalKernelOnly = true;
+      for (World* w : {&centred, &general}) {
+        WorldState& s = w->stateUnchecked();
+        s.orientation[1] = Quat(Eigen::AngleAxisd(c.angle, axis)) * s.orientation[1];
+        s.angularVelocity[0] = c.spin * Vec3::UnitX();
+        s.angularVelocity[1] = c.spin * Vec3::UnitX() + Vec3(0.0, 3.0, -2.0);
+        s.velocity[1] = Vec3(1e-3, 2e-3, -1e-3);
+        s.position[1] += Vec3(1e-9, -2e-9, 3e-9);
+        // A parallel-bond history to turn: last normal slightly off the chord, loads in its plane.
+        auto& f = s.bonds.blocks[0].field;
+        const int h = s.bonds.historyOffset;
+        const Vec3 n0 = Vec3(1.0, 2e-4, -1e-4).normalized();
+        const Vec3 shear = n0.cross(Vec3(0.2, 1.0, 0.3)) * 0.05, bend = n0.cross(Vec3(-0.4, 0.1, 1.0)) * 2e-4;
+        for (int i = 0; i < 3; ++i) {
+          f[kNormalX + h + i][0] = n0[i];
+          f[kShearForceX + h + i][0] = shear[i];
+          f[kBendingMomentX + h + i][0] = bend[i];
+        }
+        f[kTwistMoment + h][0] = 1e-4;
+        computeBondForces(s);
+      }
+      const bool parallelTurnsOnly = law == BondLaw::ParallelBond && c.spin == 0.0;
+      const bool timoshenkoSpinOnly = law == BondLaw::TimoshenkoBeam && c.angle == 0.0;
+      // The parallel bond reads no orientation, the Timoshenko beam no spin (undamped).
+      const bool expected = parallelTurnsOnly || timoshenkoSpinOnly ? true : c.centredExpected;
+      EXPECT_EQ(centred.stateUnchecked().bonds.centredBondSteps, expected ? 1 : 0)
+          << "law " << static_cast<int>(law) << " angle " << c.angle << " spin " << c.spin;
+      const BondLoads& a = centred.bondLoads()[0];
+      const BondLoads& b = general.bondLoads()[0];
+      const double scale = a.forceOnB.norm() + a.torqueOnA.norm() / kR + a.torqueOnB.norm() / kR;
+      const double diff = (a.forceOnB - b.forceOnB).norm() + (a.torqueOnA - b.torqueOnA).norm() / kR +
+                          (a.torqueOnB - b.torqueOnB).norm() / kR;
+      EXPECT_GT(scale, 0.0);
+      EXPECT_LE(diff, 1e-12 * scale) << "law " << static_cast<int>(law) << " angle " << c.angle << " spin " << c.spin;
+      EXPECT_NEAR(a.strainEnergy, b.strainEnergy, 1e-12 * b.strainEnergy);
+    }
+  }
+}
+
+}  // namespace
+}  // namespace dem
