@@ -9,43 +9,44 @@ include: maize_internode.yaml
 
 specimen:
   # Stalk along z from z = -105.6 to 15 mm, cut at z = 0. Choice: the top ends 15 mm above the
-  # cut because the flywheel disc of charpy_arm_with_blade.stl sweeps x = 0 from z = 31 mm up
-  # (and lower as the arm swings on); the fixing unit holds z = 6 .. 15 mm of it.
+  # cut (the fixing unit holds z = 6 .. 15 mm of it); the flywheel disc passes 75 mm above the
+  # cut plane, well clear of the stalk and of the fixing unit (top at 46 mm).
   center: [0, 0, -45.3 mm]
   axis: [0, 0, 1]
 
 parts:
   # Rig frame (meshes/README.md): cut plane z = 0, blade towards +x at impact, hinge along y.
   gripper:
-    mesh: ../meshes/cutting_gripper.stl     # V-jaws, z -66 .. -6 mm
+    mesh: ../meshes/cutting_gripper.stl     # V-jaws, z -68 .. -8 mm (3 mm below the blade)
     unit: mm
     material: steel
   fixing_unit:
-    mesh: ../meshes/cutting_fixing_unit.stl # V-block behind the stalk, z 6 .. 46 mm
+    mesh: ../meshes/cutting_fixing_unit.stl # V-block behind the stalk, z 6 .. 46 mm (1 mm above the blade)
     unit: mm
     material: steel
   arm:
-    # Flywheel arm with the blade (choice, meshes/README.md): steel, 56.49 kg, I_O = 24.49
-    # kg m^2, striker radius 817.2 mm; at 3.47 m/s it carries 220.7 J, 11x the study's cut.
+    # Flywheel arm with the blade (choice, meshes/README.md): steel, 59.60 kg, I_O = 22.55
+    # kg m^2, striker radius 815 mm (the edge straight below the pivot, so it moves level at the
+    # bottom of the swing); at 3.47 m/s it carries 204.4 J, 11x the study's cut.
     mesh: ../meshes/charpy_arm_with_blade.stl
     unit: mm
     material: steel
-    position: [-60 mm, 0, 815 mm]            # the pivot; hanging, the blade edge is on the stalk axis
+    position: [0, 0, 815 mm]                 # the pivot; hanging, the blade edge is on the stalk axis at z = 0
     motion: dynamic
     density: 7850 kg/m^3
     hinge:
-      pivot: [-60 mm, 0, 815 mm]
+      pivot: [0, 0, 815 mm]
       axis: [0, -1, 0]                       # positive rotation swings the blade towards +x
-      initial_angle: -1.2 deg                # the edge starts 17 mm before the stalk axis
+      initial_angle: -1.2 deg                # the edge starts 17.07 mm before the stalk axis
       impact_speed: 3.47 m/s                 # the study's speed at impact, at the striker radius
-      striker_radius: 817.2 mm
+      striker_radius: 815 mm
 
 solver:
   time_step: auto
   # Overlaps above 20 % of a radius are expected here: the pith (G = 1 MPa, Table 2) is
   # squeezed that far by a few newtons. Warn and go on (the summary counts such steps).
   large_overlap: warn
-  duration: 12 ms                            # the cut is over after about 9 ms
+  duration: 10 ms                            # the edge is 5 mm past the stalk (docs/validation.md)
 
 output:
   interval: 0.5 ms

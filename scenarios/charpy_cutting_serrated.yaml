@@ -2,7 +2,7 @@
 # (10 mm thick) swapped for a serrated flat plate, 4 mm thick, six triangular teeth of 10 mm
 # pitch and 4 mm depth (meshes/charpy_blade_serrated.stl, mounted on the same arm in
 # meshes/charpy_arm_with_serrated_blade.stl, tooth tips where the wedge's edge was: the striker
-# radius stays 817.2 mm). Everything else comes from charpy_cutting.yaml. Walk-through:
+# radius stays 815 mm). Everything else comes from charpy_cutting.yaml. Walk-through:
 # docs/new-cutter.md.
 #     agridem run scenarios/charpy_cutting_serrated.yaml
 name: charpy_cutting_serrated
@@ -10,8 +10,7 @@ include: charpy_cutting.yaml
 
 parts:
   # Only the arm changes. The rig stays as it is: the plate's faces are at z = +-2 mm, so the
-  # gaps to the gripper (z <= -6 mm) and the fixing unit (z >= 6 mm) are 4 mm instead of the
-  # wedge's 1 mm. Closing them to 1 mm jams cut particles between the plate and the fixing unit
-  # (the edge rises by about 2 mm on its arc during the cut): docs/new-cutter.md.
+  # gaps to the gripper (z <= -8 mm) and the fixing unit (z >= 6 mm) are 6 mm and 4 mm instead
+  # of the wedge's 3 mm and 1 mm (docs/new-cutter.md).
   arm:
     mesh: ../meshes/charpy_arm_with_serrated_blade.stl

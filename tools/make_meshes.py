@@ -184,20 +184,27 @@ def write_binary_stl(path, mesh, title):
 
 # Charpy flywheel arm: pivot at the origin, hinge axis +y, hanging along -z; blade edge along y.
 ARM = dict(hub_radius=40.0, hub_length=60.0,
-           bar_width=40.0, bar_thickness=20.0, bar_bottom=-560.0,
+           bar_width=40.0, bar_thickness=20.0, bar_bottom=-500.0,
            disc_radius=120.0, disc_thickness=140.0,
-           holder_x=(-50.0, 10.0), holder_width=70.0, holder_z=(-830.0, -800.0))
+           holder_x=(-150.0, -90.0), holder_width=70.0, holder_z=(-830.0, -700.0))
 # Cutting blade: origin at the middle of the edge, edge along y, cutting towards +x, the wedge
 # behind it towards -x, symmetric about z = 0.
-BLADE = dict(width=60.0, depth=50.0, thickness=10.0, half_angle_deg=15.0)
-BLADE_IN_ARM = (60.0, 0.0, -815.0)  # blade origin in the arm frame (back face on the holder)
+BLADE = dict(width=60.0, depth=90.0, thickness=10.0, half_angle_deg=15.0)
+# Blade origin (middle of the edge) in the arm frame: straight below the pivot, so that at the
+# bottom of the swing the edge moves level (along +x) and the wedge lies flat in the rig's gap;
+# its back face (x = -90) sits on the holder's +x face. The blade is 90 mm deep so that the
+# holder stays clear of the gripper's jaws (x >= -42.5 mm) until the edge is 47 mm past the
+# stalk axis; the disc (bottom 75 mm above the cut plane) clears the fixing unit (top 46 mm).
+BLADE_IN_ARM = (0.0, 0.0, -815.0)
 ANGLED_BLADE_SKEW_DEG = 20.0         # edge turned about z from the y axis
-SERRATED = dict(width=60.0, depth=50.0, thickness=4.0, teeth=6, tooth_depth=4.0)
+SERRATED = dict(width=60.0, depth=90.0, thickness=4.0, teeth=6, tooth_depth=4.0)
 # Stalk holding in the cutting rig: stalk axis = z through the origin, cut plane z = 0.
 STALK_DIAMETER = 24.8
 VBLOCK = dict(depth=40.0, width=60.0, notch_half_width=15.0)  # 90 degree V notch
-GRIPPER_Z = (-66.0, -6.0)   # two V jaws below the blade (1 mm below its lower face)
-FIXING_Z = (6.0, 46.0)      # one V block above the blade (1 mm above its upper face), on +x
+GRIPPER_Z = (-68.0, -8.0)   # two V jaws below the blade (3 mm below its lower face: the blade
+                            # tilts by travel / 815 mm on its arc, its back end dips past the bottom)
+FIXING_Z = (6.0, 46.0)      # one V block above the blade (1 mm above its upper face), on +x:
+                            # the counter-edge the stalk is sheared against, the study's minimal gap
 # Three-point bending: stalk along x, supports and tool along y.
 SUPPORT = dict(radius=10.0, length=60.0)
 TOOL = dict(nose_radius=10.0, height=40.0, width=60.0)

@@ -1,17 +1,18 @@
 // A new cutter against the study's blade (docs/new-cutter.md): the Charpy cut of
 // scenarios/charpy_cutting.yaml and of scenarios/charpy_cutting_serrated.yaml (the same run
 // with the serrated plate on the arm), each through the code path of `agridem run`
-// (loadScenario + runScenario), 9 ms of simulated time: the cut through the stalk, before the
-// wedge's flank reaches the fixing unit's lower face (about 10.5 ms, docs/validation.md).
+// (loadScenario + runScenario), the scenario's 10 ms of simulated time: the edge crosses the
+// stalk and ends 5 mm past its far side (docs/validation.md).
 // Both runs must finish with every summary key, and the two blades must give different
 // figures: cutting work and peak force differ by more than 20 %.
 //
 // Why 20 %: both runs are deterministic (same seed, one thread), so a blade swap that did not
 // reach the particles (the wrong mesh, the arm's old mesh) gives the same figures to the last
 // digit. But the wedge's 0-9 ms cutting work moved by -7 % .. +21 % under small changes of the
-// model that leave the blade alone (bond gap tolerance 0.1 / 0.3, rig gaps 4 mm instead of
-// 1 mm; docs/validation.md), so a difference below about 20 % would not show that the blade
-// made it. At the time of writing the serrated plate gives +48 % work and +65 % peak force.
+// model that leave the blade alone (bond gap tolerance 0.1 / 0.3: -4 % / +18 %; the fixing
+// unit's gap 3 mm instead of 1 mm: -36 %; docs/validation.md), so a difference below about 20 %
+// would not show that the blade made it. At the time of writing the serrated plate gives +37 %
+// work and +28 % peak force.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -58,7 +59,6 @@ CutResult runCut(const std::string& file, const std::string& outName) {
   RunOptions opt;
   opt.outputDir = (fs::path(testing::TempDir()) / outName).string();
   fs::remove_all(opt.outputDir);
-  opt.duration = 9.0e-3;  // s
   opt.quiet = true;
   std::ostringstream log;
   opt.log = &log;
@@ -102,7 +102,7 @@ TEST(NewCutter, SerratedPlateAgainstTheStudysBlade) {
     for (const std::string& key : summaryKeys(TestKind::Cutting))
       EXPECT_NE(r->json.find(jsonKey(key)), std::string::npos) << key << " missing in\n" << r->json;
     EXPECT_NE(r->json.find("\"status\": \"completed\""), std::string::npos) << r->json;
-    EXPECT_NEAR(r->value("simulated_time_s"), 9.0e-3, 1e-5);
+    EXPECT_NEAR(r->value("simulated_time_s"), 10.0e-3, 1e-5);
     // Both blades met the stalk and cut it: work done, bonds broken, the flywheel paid for it
     // (model.md §8; 5 % for the ledger's residual).
     EXPECT_GT(r->value("cutting_work_trapezoid_J"), 0.5);
