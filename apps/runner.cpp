@@ -379,11 +379,11 @@ std::vector<std::string> summaryKeys(TestKind kind) {
   switch (kind) {
     case TestKind::Bending:
       keys.insert(keys.end(), {"peak_force_N", "displacement_at_peak_m", "real_loading_speed_m_s",
-                               "max_kinetic_to_strain_ratio"});
+                               "max_kinetic_to_strain_ratio", "mean_kinetic_to_strain_ratio"});
       break;
     case TestKind::Compression:
       keys.insert(keys.end(), {"force_at_30pct_N", "force_at_75pct_N", "real_loading_speed_m_s",
-                               "max_kinetic_to_strain_ratio"});
+                               "max_kinetic_to_strain_ratio", "mean_kinetic_to_strain_ratio"});
       break;
     case TestKind::Cutting:
       keys.insert(keys.end(), {"cutting_work_trapezoid_J", "flywheel_energy_loss_J", "blade_work_J",
@@ -502,6 +502,9 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
     case TestKind::None: curveHeader = {"time_s", "particle_kinetic_J", "wall_contacts"}; break;
   }
   double peakForce = 0.0, displacementAtPeak = 0.0, maxKineticToStrain = 0.0;
+  // Time integrals of particle kinetic and strain energy while the tool loads (unit: J s): their
+  // ratio is the mean kinetic-to-strain ratio, which a few fracture bursts do not dominate.
+  double kineticTimeIntegral = 0.0, strainTimeIntegral = 0.0;
   double impulse = 0.0, lastCutForce = 0.0, impactSpeed = kNaN;
   double bodyEnergy0 = 0.0;
   int64_t largeOverlapSteps = 0;
@@ -643,8 +646,11 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
         // Only while the tool loads the specimen and some strain is stored (kStrainFloor): before
         // that the ratio of the settling particles' motion to a vanishing strain says nothing.
         const bool loading = testBinding && world.wallWrench(testBinding->wall).contactCount > 0;
-        if (loading && strain > kStrainFloor)
+        if (loading && strain > kStrainFloor) {
           maxKineticToStrain = std::max(maxKineticToStrain, (e.kineticTranslational + e.kineticRotational) / strain);
+          kineticTimeIntegral += (e.kineticTranslational + e.kineticRotational) * dt;
+          strainTimeIntegral += strain * dt;
+        }
       }
       // Large overlaps alone may be allowed (solver.large_overlap: warn): counted, warned once.
       if (stepStatus == dem::kStepLargeOverlap && def.solver.continueOnLargeOverlap) {
@@ -728,12 +734,14 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
       num("displacement_at_peak_m", displacementAtPeak);
       num("real_loading_speed_m_s", def.test.realSpeed);
       num("max_kinetic_to_strain_ratio", maxKineticToStrain);
+      num("mean_kinetic_to_strain_ratio", strainTimeIntegral > 0.0 ? kineticTimeIntegral / strainTimeIntegral : kNaN);
       break;
     case TestKind::Compression:
       num("force_at_30pct_N", valueAt(curve, 30.0));
       num("force_at_75pct_N", valueAt(curve, 75.0));
       num("real_loading_speed_m_s", def.test.realSpeed);
       num("max_kinetic_to_strain_ratio", maxKineticToStrain);
+      num("mean_kinetic_to_strain_ratio", strainTimeIntegral > 0.0 ? kineticTimeIntegral / strainTimeIntegral : kNaN);
       break;
     case TestKind::Cutting: {
       const PartSpec& blade = def.parts[static_cast<size_t>(def.partIndex(def.test.part))];

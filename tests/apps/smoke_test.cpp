@@ -85,8 +85,8 @@ TEST(ScenarioSmoke, ShortCharpyCutEndToEnd) {
   RunOptions opt;
   opt.outputDir = (fs::path(testing::TempDir()) / "agridem_charpy_e2e").string();
   fs::remove_all(opt.outputDir);
-  // The whole default run: 12 ms of simulated time, the blade meets the stalk after about
-  // 1.5 ms and is through it after about 9 ms (a few seconds of wall time).
+  // The whole default run: 10 ms of simulated time, the blade meets the stalk after about
+  // 1.5 ms and its edge is past the far side after 8.5 ms (a few seconds of wall time).
   opt.quiet = true;
   std::ostringstream log;
   opt.log = &log;
@@ -110,10 +110,36 @@ TEST(ScenarioSmoke, ShortCharpyCutEndToEnd) {
   EXPECT_GT(value("peak_cutting_force_N"), 0.0);
   EXPECT_NEAR(value("flywheel_energy_loss_J"), value("blade_work_J"), 0.05 * value("blade_work_J"));
   EXPECT_NEAR(value("impact_speed_m_s"), 3.47, 0.01 * 3.47);
-  EXPECT_NEAR(value("simulated_time_s"), 12.0e-3, 1e-5);
+  EXPECT_NEAR(value("simulated_time_s"), 10.0e-3, 1e-5);
   EXPECT_GT(value("bonds_broken"), 0.0);
   EXPECT_GT(value("cutting_work_trapezoid_J"), 0.0);
   EXPECT_TRUE(fs::exists(fs::path(opt.outputDir) / "charpy_cutting_curve.csv"));
+}
+
+// A short three-point bending run (the tool touches the stalk after 1.5 ms at the scenario's
+// speed-up): both kinetic-to-strain ratios are reported, the mean (a ratio of time integrals over
+// the loading steps) is positive and cannot exceed the largest per-step ratio.
+TEST(ScenarioSmoke, ShortBendingRunReportsBothKineticToStrainRatios) {
+  const ScenarioDef def = loadScenario((kScenarios / "three_point_bending.yaml").string());
+  RunOptions opt;
+  opt.outputDir = (fs::path(testing::TempDir()) / "agridem_bending_short").string();
+  fs::remove_all(opt.outputDir);
+  opt.maxSteps = 2000;  // 5 ms: 1.5 ms of approach, 3.5 ms (1.2 mm) of loading
+  opt.quiet = true;
+  std::ostringstream log;
+  opt.log = &log;
+  const RunReport r = runScenario(def, opt);
+  ASSERT_EQ(r.exitCode, kExitOk) << r.message;
+  const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
+  auto value = [&json](const std::string& key) {
+    const size_t at = json.find(jsonKey(key));
+    EXPECT_NE(at, std::string::npos) << key << " missing in\n" << json;
+    return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
+  };
+  const double maxRatio = value("max_kinetic_to_strain_ratio"), meanRatio = value("mean_kinetic_to_strain_ratio");
+  EXPECT_GT(meanRatio, 0.0);
+  EXPECT_LE(meanRatio, maxRatio);
+  EXPECT_GT(value("peak_force_N"), 0.0);
 }
 
 }  // namespace
