@@ -7,8 +7,9 @@
     python3 tools/validation_stats.py compression RESULT_DIR
 
 cut:         cutting work by the study's method (trapezoid rule on the main curve, x 3.47 m/s)
-             over the whole run, 0-9 ms and 9 ms-end; the peak force and its time; the blade
-             edge's position (arm part frame point (60, 0, -815) mm, meshes/README.md) over time.
+             over the whole run, while the blade edge crosses the stalk (edge x <= D/2) and
+             after; the peak force and its time; the edge's track. The edge is the arm-frame
+             point --edge (mm, default 0,0,-815: meshes/README.md), D is --diameter (24.8 mm).
 bonds:       bonds by type: count, broken by mode (last frame), how many of the broken ones lie
              within 6 mm of the cut plane / mid-span (bond midpoint at t = 0 along --axis),
              break times; the energy ledger at the end.
@@ -42,7 +43,19 @@ def rotate(q, v):
     return v + 2 * np.cross(u, np.cross(u, v) + w * v)
 
 
-def cut(dirs):
+def edge_track(h, edge):
+    """Times and rig-frame positions (m) of the arm-frame point `edge` (m), or None."""
+    if "/series/bodies/arm/orientation" not in h:
+        return None
+    st = h["/series/time"][()]
+    q = h["/series/bodies/arm/orientation"][()]
+    p = h["/series/bodies/arm/position"][()]
+    return st, np.array([p[k] + rotate(q[k], edge) for k in range(len(st))])
+
+
+def cut(dirs, edge_mm, diameter_mm):
+    edge = np.asarray(edge_mm, dtype=float) * 1e-3
+    half = 0.5 * diameter_mm * 1e-3
     for d in dirs:
         a = curve_of(d)
         t, f = a[:, 0], a[:, 1]
@@ -50,26 +63,30 @@ def cut(dirs):
         def work(mask):
             return np.trapz(f[mask], t[mask]) * STUDY_SPEED if mask.sum() > 1 else 0.0
 
-        early = t <= 9e-3
         i = int(np.argmax(f))
-        j = int(np.argmax(np.where(early, f, -np.inf)))
-        print(f"{os.path.basename(os.path.normpath(d))}: trapezoid x 3.47 m/s: whole run {work(t >= 0):.2f} J, "
-              f"0-9 ms {work(early):.2f} J, 9 ms-end {work(t >= 9e-3):.2f} J; peak {f[i]:.1f} N at {t[i] * 1e3:.2f} ms, "
-              f"peak up to 9 ms {f[j]:.1f} N at {t[j] * 1e3:.2f} ms")
+        name = os.path.basename(os.path.normpath(d))
         h = h5_of(d)
-        if "/series/bodies/arm/orientation" in h:
-            st = h["/series/time"][()]
-            q = h["/series/bodies/arm/orientation"][()]
-            p = h["/series/bodies/arm/position"][()]
-            edge = np.array([0.060, 0.0, -0.815])
-            cells = []
-            for tt in (0.0, 1.8e-3, 4.5e-3, 9e-3, 10.5e-3, 12e-3):
-                k = int(np.argmin(np.abs(st - tt)))
-                if abs(st[k] - tt) > 1e-4:
-                    continue
-                e = p[k] + rotate(q[k], edge)
-                cells.append(f"t {st[k] * 1e3:.1f} ms x {e[0] * 1e3:.2f} z {e[2] * 1e3:.2f}")
-            print("  blade edge (mm): " + "; ".join(cells))
+        track = edge_track(h, edge)
+        if track is None:
+            print(f"{name}: trapezoid x 3.47 m/s: whole run {work(t >= 0):.2f} J; peak {f[i]:.1f} N at {t[i] * 1e3:.2f} ms")
+            continue
+        st, e = track
+        # Phases by the edge's travel along x: 'crossing' while the edge is inside the stalk's
+        # outline (x <= D/2 from its axis), 'after' once it is past the far side.
+        edge_x = np.interp(t, st, e[:, 0])
+        crossing = edge_x <= half
+        j = int(np.argmax(np.where(crossing, f, -np.inf)))
+        t_far = t[np.argmax(~crossing)] if (~crossing).any() else float("nan")
+        print(f"{name}: trapezoid x 3.47 m/s: whole run {work(t >= 0):.2f} J, edge crossing the stalk "
+              f"(x <= {half * 1e3:.1f} mm, to {t_far * 1e3:.2f} ms) {work(crossing):.2f} J, after {work(~crossing):.2f} J; "
+              f"peak {f[i]:.1f} N at {t[i] * 1e3:.2f} ms, peak while crossing {f[j]:.1f} N at {t[j] * 1e3:.2f} ms")
+        cells = []
+        for tt in (0.0, 2e-3, 4e-3, 6e-3, 8e-3, 10e-3, 12e-3, 14e-3, 16e-3):
+            k = int(np.argmin(np.abs(st - tt)))
+            if abs(st[k] - tt) > 1e-4:
+                continue
+            cells.append(f"t {st[k] * 1e3:.1f} ms x {e[k][0] * 1e3:.2f} z {e[k][2] * 1e3:.2f}")
+        print("  blade edge (mm): " + "; ".join(cells))
 
 
 def bonds(d, axis):
@@ -143,9 +160,11 @@ def main():
     ap.add_argument("what", choices=["cut", "bonds", "bending", "compression"])
     ap.add_argument("dirs", nargs="+", help="result folders")
     ap.add_argument("--axis", default="z", choices=["x", "y", "z"], help="bonds: axis of the cut plane / mid-span")
+    ap.add_argument("--edge", default="0,0,-815", help="cut: the blade edge in the arm's frame, mm (x,y,z)")
+    ap.add_argument("--diameter", type=float, default=24.8, help="cut: the stalk's diameter, mm")
     a = ap.parse_args()
     if a.what == "cut":
-        cut(a.dirs)
+        cut(a.dirs, [float(v) for v in a.edge.split(",")], a.diameter)
     else:
         for d in a.dirs:
             {"bonds": lambda: bonds(d, a.axis), "bending": lambda: bending(d), "compression": lambda: compression(d)}[a.what]()

@@ -11,8 +11,8 @@
 // digit. But the wedge's 0-9 ms cutting work moved by -7 % .. +21 % under small changes of the
 // model that leave the blade alone (bond gap tolerance 0.1 / 0.3: -4 % / +18 %; the fixing
 // unit's gap 3 mm instead of 1 mm: -36 %; docs/validation.md), so a difference below about 20 %
-// would not show that the blade made it. At the time of writing the serrated plate gives +37 %
-// work and +28 % peak force.
+// would not show that the blade made it. At the time of writing the serrated plate gives +34 %
+// work and +22 % peak force (docs/new-cutter.md §5).
 #include <gtest/gtest.h>
 
 #include <cmath>
