@@ -142,16 +142,46 @@ std::vector<Vec3> samplesNear(const Body& body, const Body& other, double margin
   return out;
 }
 
-// Smallest clearance between two bodies from the samples of each against the other;
-// negative when a sample of one lies inside the other.
+// Distances are computed exactly up to kNear and the inside test is made only for samples
+// nearer than that: if a part of one surface lies inside the other body, the distance to the
+// other surface falls continuously to 0 where it crosses it, so some inside sample lies within
+// about sqrt(2) kSampleSpacing (2.8 mm) of it, which kNear covers. This keeps the test cheap
+// (the ray cast needs every triangle; the distance only the ones near the samples).
+constexpr double kNear = 5.0e-3;  // m
+
+// The triangles of `body` whose boxes meet the box [lo, hi].
+Body trianglesIn(const Body& body, const Vec3& lo, const Vec3& hi) {
+  Body out;
+  out.vertices = body.vertices;
+  out.lo = body.lo;
+  out.hi = body.hi;
+  for (const auto& t : body.triangles) {
+    const Vec3 &a = body.vertices[t[0]], &b = body.vertices[t[1]], &c = body.vertices[t[2]];
+    const Vec3 tlo = a.cwiseMin(b).cwiseMin(c), thi = a.cwiseMax(b).cwiseMax(c);
+    if ((tlo.array() > hi.array()).any() || (thi.array() < lo.array()).any()) continue;
+    out.triangles.push_back(t);
+  }
+  return out;
+}
+
+// Smallest clearance between two bodies from the samples of each against the other (exact
+// below kNear, else kNear); negative when a sample of one lies inside the other.
 double clearance(const Body& x, const Body& y) {
-  double best = 1e300;
+  double best = kNear;
   for (const auto* pair : {&x, &y}) {
     const Body& from = *pair;
     const Body& to = pair == &x ? y : x;
-    for (const Vec3& p : samplesNear(from, to, kMinClearance)) {
-      const double d = distanceTo(to, p);
-      best = std::min(best, inside(to, p) ? -d : d);
+    const std::vector<Vec3> samples = samplesNear(from, to, kNear);
+    if (samples.empty()) continue;
+    Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+    for (const Vec3& p : samples) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    const Body toNear = trianglesIn(to, lo - Vec3::Constant(kNear), hi + Vec3::Constant(kNear));
+    for (const Vec3& p : samples) {
+      const double d = toNear.triangles.empty() ? kNear : std::min(distanceTo(toNear, p), kNear);
+      if (d < kNear) best = std::min(best, inside(to, p) ? -d : d);
     }
   }
   return best;
