@@ -6,8 +6,8 @@
 # AGRIDEM: the agridem program (default build/apps/agridem). Run from the repository root.
 # Without --real-rate (about 10 minutes on one core): the two Charpy cuts, the cut variants of
 # docs/validation.md §1, bending and compression at the scenarios' speed-up (x100) and at x10.
-# With --real-rate, also bending and compression at the study's rates (15 s and 11.5 s of
-# simulated time: about 6 and 4.6 million steps, 20-40 minutes each).
+# With --real-rate, also bending and compression at the study's rates (bending to 9.56 s of its
+# 15 s, compression 11.5 s of simulated time: about 3.8 and 4.6 million steps, 40-75 minutes each).
 # The figures are then read with tools/validation_stats.py (commands in docs/validation.md).
 set -euo pipefail
 
@@ -46,7 +46,9 @@ run bending_x10 scenarios/three_point_bending.yaml --speedup 10
 run side_compression scenarios/side_compression.yaml
 run compression_x10 scenarios/side_compression.yaml --speedup 10
 if [ "$REAL_RATE" = 1 ]; then
-  run bending_real_rate scenarios/three_point_bending.yaml --real-rate
+  # Stopped at 9.5563 s (31.9 mm of tool travel): particles that fall off the supports fall
+  # freely (no floor) and slow the rest of the run tenfold (docs/validation.md §2).
+  run bending_real_rate scenarios/three_point_bending.yaml --real-rate --duration 9.5563
   run compression_real_rate scenarios/side_compression.yaml --real-rate
 fi
 echo "run_validation: done; results in results/" >&2
