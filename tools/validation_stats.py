@@ -15,6 +15,12 @@ bonds:       bonds by type: count, broken by mode (last frame), how many of the 
              break times; the energy ledger at the end.
 bending:     force at tool travels, peak, slope of the rising section, the plastic section.
 compression: force at deflections, the fit of ln F over 30-75 %, spheres outside the jaws.
+details:     the other figures of docs/validation.md: the bonds across the plane z = 0 (or x = 0
+             with --axis x) by type and how many are intact at the end; spheres caught under
+             the fixing unit (centres at x > 2.54 mm, 2.5 < z < 6 mm) every 2 ms; the main
+             curve's longest stretch below 0.5 N and its mean over --range; the particles
+             that fell more than 0.1 m below the lowest start position, their lowest z and
+             largest speed at the last frame.
 
 Needs Debian's python3-h5py and python3-numpy (layout: docs/output.md).
 """
@@ -155,19 +161,77 @@ def compression(d):
     print(f"spheres (of {n}) with centres outside the 60 mm jaw width (|y| > 30 mm): " + "; ".join(cells))
 
 
+def details(d, axis, curve_range):
+    h = h5_of(d)
+    k = "xyz".index(axis)
+    names = [n.decode() if isinstance(n, bytes) else n for n in h["/bonds/type_names"][()]]
+    ends, btype = h["/bonds/ends"][()], h["/bonds/type"][()]
+    p0 = h["/frames/particle_position"][0]
+    ca, cb = p0[ends[:, 0], k], p0[ends[:, 1], k]
+    cross = (np.minimum(ca, cb) < 0) & (np.maximum(ca, cb) > 0)
+    intact = h["/frames/bond_intact"][-1] > 0
+    print(f"{os.path.basename(os.path.normpath(d))}: bonds across {axis} = 0: {int(cross.sum())} ("
+          + ", ".join(f"{n} {int((cross & (btype == i)).sum())}" for i, n in enumerate(names))
+          + "); intact at the end: "
+          + ", ".join(f"{n} {int((cross & intact & (btype == i)).sum())}" for i, n in enumerate(names)))
+    if axis == "z":
+        ft, sp = h["/frames/time"][()], h["/frames/sphere_position"]
+        owner = h["/particles/sphere_particle"][()]
+        cells = []
+        for i in range(len(ft)):
+            ms = ft[i] * 1e3
+            if abs(ms - round(ms)) > 1e-3 or round(ms) % 2 != 0:
+                continue
+            q = sp[i]
+            m = (q[:, 0] > 2.54e-3) & (q[:, 2] > 2.5e-3) & (q[:, 2] < 6e-3)
+            cells.append(f"t {ft[i] * 1e3:.0f} ms: {int(m.sum())} spheres of {len(set(owner[m]))} particles")
+        print("  caught under the fixing unit: " + "; ".join(cells))
+    a = curve_of(d)
+    x, f = a[:, 0], a[:, 1]
+    low = f < 0.5
+    best, i = (0.0, 0.0, 0.0), 0
+    first = int(np.argmax(f > 0.5))  # ignore the approach before the first touch
+    i = first
+    while i < len(f):
+        if low[i]:
+            j = i
+            while j < len(f) and low[j]:
+                j += 1
+            if x[j - 1] - x[i] > best[0]:
+                best = (x[j - 1] - x[i], x[i], x[j - 1])
+            i = j
+        else:
+            i += 1
+    print(f"  main curve: longest stretch below 0.5 N after the first touch: {best[1]:g} .. {best[2]:g}")
+    if curve_range:
+        lo, hi = curve_range
+        m = (x >= lo) & (x <= hi)
+        print(f"  main curve: mean over {lo:g} .. {hi:g}: {f[m].mean():.1f} N ({int(m.sum())} rows)")
+    pos, vel = h["/frames/particle_position"][-1], h["/frames/particle_velocity"][-1]
+    fell = pos[:, 2] < p0[:, 2].min() - 0.1
+    if fell.any():
+        speed = np.linalg.norm(vel[fell], axis=1)
+        print(f"  fallen: {int(fell.sum())} particles, lowest z {pos[fell, 2].min():.2f} m, largest speed {speed.max():.1f} m/s")
+    else:
+        print("  fallen: none")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("what", choices=["cut", "bonds", "bending", "compression"])
+    ap.add_argument("what", choices=["cut", "bonds", "bending", "compression", "details"])
     ap.add_argument("dirs", nargs="+", help="result folders")
     ap.add_argument("--axis", default="z", choices=["x", "y", "z"], help="bonds: axis of the cut plane / mid-span")
     ap.add_argument("--edge", default="0,0,-815", help="cut: the blade edge in the arm's frame, mm (x,y,z)")
     ap.add_argument("--diameter", type=float, default=24.8, help="cut: the stalk's diameter, mm")
+    ap.add_argument("--range", default="", help="details: LO,HI of the main curve's first column for a mean force")
     a = ap.parse_args()
     if a.what == "cut":
         cut(a.dirs, [float(v) for v in a.edge.split(",")], a.diameter)
     else:
         for d in a.dirs:
-            {"bonds": lambda: bonds(d, a.axis), "bending": lambda: bending(d), "compression": lambda: compression(d)}[a.what]()
+            rng = [float(v) for v in a.range.split(",")] if a.range else None
+            {"bonds": lambda: bonds(d, a.axis), "bending": lambda: bending(d), "compression": lambda: compression(d),
+             "details": lambda: details(d, a.axis, rng)}[a.what]()
 
 
 if __name__ == "__main__":
