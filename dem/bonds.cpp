@@ -865,12 +865,15 @@ struct BondGather {
 };
 
 /// Parallel bond of two centred ends (parallelBondKernel with p = x, c = x_A + f d). The
-/// re-projection of the history: the smallest rotation from n0 to n by its closed form
-/// R v = v + k x v + k x (k x v) / (1 + n0.n), k = n0 x n (exact for unit n0, n), then the
-/// part along n dropped, then the turn about n by phi = (w_A + w_B)/2 . n dt: cos(phi) v +
-/// sin(phi) n x v, the two from their series to phi^6 (|phi| < 0.01; first omitted terms
-/// below 3e-21).
-template <int Current>
+/// re-projection of the history: the smallest rotation from n0 to n, R v = v + k x v +
+/// k x (k x v) / (1 + n0.n) with k = n0 x n, is for a vector v in the old bond plane (v.n0 = 0,
+/// as the stored shear force and bending moment are) R v = v - (n.v) (n0 + n) / (1 + n0.n):
+/// 7 multiplies instead of 15, and no part along n to drop (a round-off part along n0 is not
+/// carried over). Then the turn about n by phi = (w_A + w_B)/2 . n dt: cos(phi) v +
+/// sin(phi) n x v, the two from their series to phi^6 (|phi| < 0.01; first omitted terms below
+/// 3e-21). The kernel runs on a hot stage whose multiplies are its bound: without bond damping
+/// (Damped false) the dashpot terms are left out.
+template <int Current, bool Damped>
 AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, double dt) {
   // The history copy read (Current) and written (Next), known at compile time: the vectoriser
   // then sees that the rows written are not the rows read.
@@ -885,14 +888,12 @@ AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, d
     const double fraction = f[kContactFraction][c];
     // Turn with the normal.
     const V3 n0 = row3(f, kNormalX + Current, c);
-    const V3 k = cross(n0, n);
-    const double arcScale = 1.0 / (1.0 + dot(n0, n));
+    const double cosTurn = dot(n0, n);
+    const double arcScale = 1.0 / (1.0 + cosTurn);
+    const V3 arcAxis = n0 + n;
     const V3 fs0 = row3(f, kShearForceX + Current, c), mb0 = row3(f, kBendingMomentX + Current, c);
-    const V3 kfs = cross(k, fs0), kmb = cross(k, mb0);
-    V3 fs = fs0 + kfs + arcScale * cross(k, kfs);
-    V3 mb = mb0 + kmb + arcScale * cross(k, kmb);
-    fs = fs - dot(fs, n) * n;
-    mb = mb - dot(mb, n) * n;
+    V3 fs = fs0 - (arcScale * dot(n, fs0)) * arcAxis;
+    V3 mb = mb0 - (arcScale * dot(n, mb0)) * arcAxis;
     // Turn about the normal.
     const double phi = 0.5 * dot(wA + wB, n) * dt, phi2 = phi * phi;
     const double cosPhi = 1.0 - phi2 * (1.0 / 2.0 - phi2 * (1.0 / 24.0 - phi2 * (1.0 / 720.0)));
@@ -916,32 +917,37 @@ AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, d
     const double N = kn * stretch;
     const V3 force = fs - N * n;
     const V3 moment = mb + mt * n;
-    const double shear = std::sqrt(dot(fs, fs)), bending = std::sqrt(dot(mb, mb)), torsion = std::abs(mt);
+    const double shear2 = dot(fs, fs), bending2 = dot(mb, mb);
+    const double shear = std::sqrt(shear2), bending = std::sqrt(bending2), torsion = std::abs(mt);
     // N^2 / k_n = N u, and the compliances for the rest.
-    const double energy = 0.5 * (N * stretch + dot(fs, fs) * f[kShearCompliance][c] + dot(mb, mb) * f[kBendCompliance][c] +
+    const double energy = 0.5 * (N * stretch + shear2 * f[kShearCompliance][c] + bending2 * f[kBendCompliance][c] +
                                  mt * mt * f[kTwistCompliance][c]);
     // Break test (generalBond books the breaks).
     const double ratioT = N * f[kBreakScale0][c] + bending * f[kBreakScale0 + 1][c];
     const double ratioC = -N * f[kBreakScale0 + 2][c] + bending * f[kBreakScale0 + 3][c];
     const double ratioS = shear * f[kBreakScale0 + 4][c] + torsion * f[kBreakScale0 + 5][c];
     const double worst = larger(ratioT, larger(ratioC, ratioS));
-    // Dashpots (zero when undamped), at the contact point.
-    const double cn = f[kDashpotAxial][c], cs = f[kDashpotAxial + 1][c], ct = f[kDashpotAxial + 2][c],
-                 cb = f[kDashpotAxial + 3][c];
-    const V3 dampForce = -(cn * axialRate) * n - cs * vShear;
-    const V3 dampMoment = -(ct * wTwist) * n - cb * wBend;
-    const double power = (cn * axialRate * axialRate + cs * dot(vShear, vShear) + ct * wTwist * wTwist +
-                          cb * dot(wBend, wBend)) * dt;
     // Torques about the centres: (c - x_B) x F + M and (c - x_A) x (-F) - M.
-    const V3 totalForce = force + dampForce;
+    V3 totalForce = force, totalMoment = moment;
+    double power = 0.0;
+    if constexpr (Damped) {
+      // Dashpots at the contact point.
+      const double cn = f[kDashpotAxial][c], cs = f[kDashpotAxial + 1][c], ct = f[kDashpotAxial + 2][c],
+                   cb = f[kDashpotAxial + 3][c];
+      totalForce = force - (cn * axialRate) * n - cs * vShear;
+      totalMoment = moment - (ct * wTwist) * n - cb * wBend;
+      power = (cn * axialRate * axialRate + cs * dot(vShear, vShear) + ct * wTwist * wTwist +
+               cb * dot(wBend, wBend)) * dt;
+    }
     const V3 dCrossF = cross(d, totalForce);
-    const V3 torqueOnB = (fraction - 1.0) * dCrossF + moment + dampMoment;
-    const V3 torqueOnA = -(fraction * dCrossF) - moment - dampMoment;
+    const V3 torqueOnB = (fraction - 1.0) * dCrossF + totalMoment;
+    const V3 torqueOnA = -(fraction * dCrossF) - totalMoment;
     // Written in every lane (a conditional store would keep a branch in the loop body, which
     // must stay straight to vectorise): the history into the copy that the step writes, the
     // loads over what a lane of another kind had (generalBond rewrites the lanes dropped). &
-    // and not &&, likewise.
-    const bool keep = (g.keep[c] != 0.0) & (worst < 1.0) & (phi2 < 1e-4);
+    // and not &&, likewise. A lane whose normal turned by 60 degrees or more in the step goes
+    // to the general kernel too (1 / (1 + n0.n) would lose digits).
+    const bool keep = (g.keep[c] != 0.0) & (worst < 1.0) & (phi2 < 1e-4) & (cosTurn > 0.5);
     setRow3(f, kNormalX + Next, c, n);
     setRow3(f, kShearForceX + Next, c, fs);
     setRow3(f, kBendingMomentX + Next, c, mb);
@@ -1125,8 +1131,13 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
   auto& f = blk.field;
   if (parallel) {
     for (int c = 0; c < count; ++c) g.keep[c] = blk.lane[c] == BondLane::ParallelCentred ? 1.0 : 0.0;
-    if (bt.historyOffset == 0) parallelCentredLanes<0>(blk, g, dt);
-    else parallelCentredLanes<kHistoryRows>(blk, g, dt);
+    if (anyDamped) {
+      if (bt.historyOffset == 0) parallelCentredLanes<0, true>(blk, g, dt);
+      else parallelCentredLanes<kHistoryRows, true>(blk, g, dt);
+    } else {
+      if (bt.historyOffset == 0) parallelCentredLanes<0, false>(blk, g, dt);
+      else parallelCentredLanes<kHistoryRows, false>(blk, g, dt);
+    }
     for (int c = 0; c < count; ++c) {
       kept[c] = g.keep[c];
       power[c] = g.dampingPower[c];
@@ -1149,25 +1160,45 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
       }
     }
   }
-  // Scatter, in bond order.
+  // Scatter, in bond order. The bonds are sorted by particle pair, so runs of lanes share end
+  // A: its force and torque are summed in registers over the run and added once (adding each
+  // lane's to memory would chain every lane on the last one's store).
   Vec3* force = s.force.data();
   Vec3* torque = s.torque.data();
   const int firstBond = blockIndex * kBondBlockSize;
+  int runA = -1;
+  Vec3 runForceA = Vec3::Zero(), runTorqueA = Vec3::Zero();
+  auto flushRun = [&] {
+    if (runA < 0) return;
+    force[runA] += runForceA;
+    torque[runA] += runTorqueA;
+    runA = -1;
+  };
   for (int c = 0; c < count; ++c) {
     if (kept[c] == 0.0) {
-      if (blk.lane[c] != BondLane::Inactive) generalBond(s, firstBond + c, blk, c, totals);
+      if (blk.lane[c] != BondLane::Inactive) {
+        flushRun();
+        generalBond(s, firstBond + c, blk, c, totals);
+      }
       continue;
     }
     ++bt.centredBondSteps;
     const int a = blk.particleA[c], b = blk.particleB[c];
+    if (a != runA) {
+      flushRun();
+      runA = a;
+      runForceA.setZero();
+      runTorqueA.setZero();
+    }
     const Vec3 forceOnB(f[kForceOnBX][c], f[kForceOnBX + 1][c], f[kForceOnBX + 2][c]);
-    force[a] -= forceOnB;
+    runForceA -= forceOnB;
     force[b] += forceOnB;
-    torque[a] += Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);
+    runTorqueA += Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);
     torque[b] += Vec3(f[kTorqueOnBX][c], f[kTorqueOnBX + 1][c], f[kTorqueOnBX + 2][c]);
     totals.elastic += f[kStrainEnergy][c];
     totals.damping += power[c];
   }
+  flushRun();
 }
 
 }  // namespace

@@ -174,11 +174,11 @@ void updateWallVertices(WorldState& s) {
       for (size_t v = 0; v < w.localVertices.size(); ++v) {
         w.vertices[v] = r * w.localVertices[v] + w.pose.position;
       }
-      for (size_t t = 0; t < w.triangles.size(); ++t) {
-        const auto& tri = w.triangles[t];
-        const Vec3 n = (w.vertices[tri[1]] - w.vertices[tri[0]]).cross(w.vertices[tri[2]] - w.vertices[tri[0]]);
-        const double length = n.norm();
-        w.faceNormals[t] = length > 0.0 ? Vec3(n / length) : Vec3::Zero();
+      // Normals turn with the wall; a pose that only translates keeps them.
+      if (!w.faceNormalsValid || !w.faceNormalsRotation.coeffs().cwiseEqual(w.pose.rotation.coeffs()).all()) {
+        for (size_t t = 0; t < w.triangles.size(); ++t) w.faceNormals[t] = r * w.localFaceNormals[t];
+        w.faceNormalsRotation = w.pose.rotation;
+        w.faceNormalsValid = true;
       }
     }
     w.poseChanged = false;

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <sstream>
 
 #include "dem/dem.h"
@@ -15,15 +16,123 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double secondsSince(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
-
 /// Inverse world-frame inertia of body i applied to v: R I_body^-1 R^T v.
 Vec3 applyInverseInertia(const WorldState& s, int i, const Vec3& v) {
   if (s.isotropic[i]) return s.invInertiaIso[i] * v;
   const Mat3 r = s.orientation[i].toRotationMatrix();
   return r * (s.invInertiaBody[i] * (r.transpose() * v));
+}
+
+/// 1 if any of the n doubles is NaN or infinite, else 0, as an integer OR over the exponent
+/// bits (a floating-point sum or max would keep the loops around it from vectorising).
+AGRIDEM_ALWAYS_INLINE uint64_t nonFiniteBit(double v) {
+  uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return static_cast<uint64_t>(((bits >> 52) & 0x7ff) == 0x7ff);
+}
+
+// The straight loops of the integrator for worlds of single spheres (s.allSingleSpheres;
+// sphere index = particle index), over the coordinates as flat arrays: Vec3 is three packed
+// doubles, Quat four (x, y, z, w), so coordinate a of particle i is at 3 i + a. Restrict
+// parameters: the arrays do not alias, which the vectoriser must be told.
+
+/// First half step of the translation and the spin (integrateHalf1's isotropic branch);
+/// returns 1 if a position or angular velocity is not finite.
+AGRIDEM_HOT_CLONES uint64_t sphereHalf1(int coordinateCount, double dt, double* __restrict position,
+                                        double* __restrict velocity, double* __restrict angularMomentum,
+                                        double* __restrict angularVelocity, double* __restrict force,
+                                        double* __restrict torque, double* __restrict spherePos,
+                                        const double* __restrict invMass, const double* __restrict invInertia,
+                                        const double* __restrict weight) {
+  const double halfDt = 0.5 * dt;
+  uint64_t nonFinite = 0;
+  for (int k = 0; k < coordinateCount; ++k) {
+    velocity[k] += halfDt * invMass[k] * force[k];
+    position[k] += dt * velocity[k];
+    angularMomentum[k] += halfDt * torque[k];
+    angularVelocity[k] = invInertia[k] * angularMomentum[k];
+    spherePos[k] = position[k];
+    // Forces of this step start from gravity.
+    force[k] = weight[k];
+    torque[k] = 0.0;
+    nonFinite |= nonFiniteBit(position[k]) | nonFiniteBit(angularVelocity[k]);
+  }
+  return nonFinite;
+}
+
+/// Orientation update q <- exp(dt w) q by quatFromRotationVector's series form, when every
+/// sphere turns by less than 0.01 rad in the step; returns false, with nothing changed, when
+/// one turns farther (the caller then takes the exact form).
+AGRIDEM_HOT_CLONES bool sphereTurn(int particleCount, double dt, const double* __restrict angularVelocity,
+                                   double* __restrict orientation) {
+  uint64_t largeTurn = 0;
+  for (int k = 0; k < 3 * particleCount; k += 3) {
+    const double px = dt * angularVelocity[k], py = dt * angularVelocity[k + 1], pz = dt * angularVelocity[k + 2];
+    largeTurn |= static_cast<uint64_t>(px * px + py * py + pz * pz >= 1e-4);
+  }
+  if (largeTurn) return false;
+  for (int i = 0; i < particleCount; ++i) {
+    const double px = dt * angularVelocity[3 * i], py = dt * angularVelocity[3 * i + 1],
+                 pz = dt * angularVelocity[3 * i + 2];
+    const double angle2 = px * px + py * py + pz * pz;
+    const double c = 1.0 - angle2 * (1.0 / 8.0) + angle2 * angle2 * (1.0 / 384.0);
+    const double k = 0.5 - angle2 * (1.0 / 48.0) + angle2 * angle2 * (1.0 / 3840.0);
+    const double rx = k * px, ry = k * py, rz = k * pz;
+    double* q = orientation + 4 * i;
+    const double qx = q[0], qy = q[1], qz = q[2], qw = q[3];
+    // (c, r) * q: w = c q_w - r.q_v, v = c q_v + q_w r + r x q_v.
+    q[0] = c * qx + qw * rx + (ry * qz - rz * qy);
+    q[1] = c * qy + qw * ry + (rz * qx - rx * qz);
+    q[2] = c * qz + qw * rz + (rx * qy - ry * qx);
+    q[3] = c * qw - (rx * qx + ry * qy + rz * qz);
+  }
+  return true;
+}
+
+/// Second half step (integrateHalf2's isotropic branch); returns 1 if a velocity or angular
+/// velocity is not finite.
+AGRIDEM_HOT_CLONES uint64_t sphereHalf2(int coordinateCount, double dt, double* __restrict velocity,
+                                        double* __restrict angularMomentum, double* __restrict angularVelocity,
+                                        const double* __restrict force, const double* __restrict torque,
+                                        const double* __restrict invMass, const double* __restrict invInertia) {
+  const double halfDt = 0.5 * dt;
+  uint64_t nonFinite = 0;
+  for (int k = 0; k < coordinateCount; ++k) {
+    velocity[k] += halfDt * invMass[k] * force[k];
+    angularMomentum[k] += halfDt * torque[k];
+    angularVelocity[k] = invInertia[k] * angularMomentum[k];
+    nonFinite |= nonFiniteBit(velocity[k]) | nonFiniteBit(angularVelocity[k]);
+  }
+  return nonFinite;
+}
+
+/// Stage 1 for single spheres; as integrateHalf1.
+bool integrateSpheresHalf1(WorldState& s) {
+  const int n = static_cast<int>(s.position.size());
+  const uint64_t nonFinite =
+      sphereHalf1(3 * n, s.dt, s.position.data()->data(), s.velocity.data()->data(), s.angularMomentum.data()->data(),
+                  s.angularVelocity.data()->data(), s.force.data()->data(), s.torque.data()->data(),
+                  s.spherePos.data()->data(), s.coordinateInvMass.data(), s.coordinateInvInertia.data(),
+                  s.coordinateWeight.data());
+  // The orientation of a sphere does not enter its dynamics (output only): when tracked, the
+  // exact rotation, renormalised every 1024 steps against round-off drift.
+  if (s.def.trackSphereOrientation) {
+    if (!sphereTurn(n, s.dt, s.angularVelocity.data()->data(), s.orientation.data()->coeffs().data())) {
+      for (int i = 0; i < n; ++i) s.orientation[i] = quatFromRotationVector(s.dt * s.angularVelocity[i]) * s.orientation[i];
+    }
+    if ((s.stepCount & 1023) == 0) {
+      for (Quat& q : s.orientation) q.normalize();
+    }
+  }
+  return nonFinite == 0;
+}
+
+/// Stage 7 for single spheres; as integrateHalf2.
+bool integrateSpheresHalf2(WorldState& s) {
+  const int n = static_cast<int>(s.position.size());
+  return sphereHalf2(3 * n, s.dt, s.velocity.data()->data(), s.angularMomentum.data()->data(),
+                     s.angularVelocity.data()->data(), s.force.data()->data(), s.torque.data()->data(),
+                     s.coordinateInvMass.data(), s.coordinateInvInertia.data()) == 0;
 }
 
 // Stage 1: first velocity half step, position and orientation update, sphere positions.
@@ -33,6 +142,7 @@ Vec3 applyInverseInertia(const WorldState& s, int i, const Vec3& v) {
 // fixed-point iteration: the implicit midpoint rule, second order and time-reversible. For
 // spheres (isotropic) w = L/I and no iteration is needed.
 bool integrateHalf1(WorldState& s) {
+  if (s.allSingleSpheres) return integrateSpheresHalf1(s);
   const double dt = s.dt, halfDt = 0.5 * s.dt;
   const int particleCount = static_cast<int>(s.position.size());
   // Raw pointers: the arrays do not alias, and the compiler cannot know it through `s`.
@@ -97,6 +207,7 @@ bool integrateHalf1(WorldState& s) {
 
 // Stage 7: second velocity half step; returns false if the state is no longer finite.
 bool integrateHalf2(WorldState& s) {
+  if (s.allSingleSpheres) return integrateSpheresHalf2(s);
   const double halfDt = 0.5 * s.dt;
   const int particleCount = static_cast<int>(s.position.size());
   Vec3* velocity = s.velocity.data();
@@ -119,6 +230,20 @@ bool integrateHalf2(WorldState& s) {
 }
 
 }  // namespace
+
+void fillCoordinateArrays(WorldState& s) {
+  s.coordinateInvMass.clear();
+  s.coordinateInvInertia.clear();
+  s.coordinateWeight.clear();
+  if (!s.allSingleSpheres) return;
+  for (size_t p = 0; p < s.position.size(); ++p) {
+    for (int a = 0; a < 3; ++a) {
+      s.coordinateInvMass.push_back(s.invMass[p]);
+      s.coordinateInvInertia.push_back(s.invInertiaIso[p]);
+      s.coordinateWeight.push_back(s.mass[p] * s.def.gravity[a]);
+    }
+  }
+}
 
 World::World(const WorldDef& def) : m_state(std::make_unique<WorldState>()) {
   WorldState& s = *m_state;
@@ -167,6 +292,8 @@ World::World(const WorldDef& def) : m_state(std::make_unique<WorldState>()) {
     if (tp.localSphereCenters.size() != 1) s.allSingleSpheres = false;
   }
 
+  fillCoordinateArrays(s);
+
   // Walls: weld coincident vertices, build edge ids, place at the initial pose.
   for (const WallDef& wd : def.walls) s.walls.push_back(makeWallState(wd));
   updateWallVertices(s);
@@ -184,9 +311,16 @@ uint32_t World::step() {
   StepProfile& prof = s.profile;
   uint32_t status = kStepOk;
 
-  auto t0 = Clock::now();
+  // Stage timers: one clock read per stage boundary (each read is tens of ns on a VM clock,
+  // a few per cent of a small world's step).
+  Clock::time_point mark = Clock::now();
+  auto lap = [&mark](double& stage) {
+    const Clock::time_point now = Clock::now();
+    stage += std::chrono::duration<double>(now - mark).count();
+    mark = now;
+  };
   const bool finiteState = integrateHalf1(s);
-  prof.integrate += secondsSince(t0);
+  lap(prof.integrate);
   if (!finiteState) {
     // Stop before the broadphase would bin NaN positions; the state stays as computed.
     s.time += s.dt;
@@ -198,38 +332,32 @@ uint32_t World::step() {
     return kStepNonFinite;
   }
 
-  t0 = Clock::now();
   updateWallVertices(s);
-  prof.walls += secondsSince(t0);
+  lap(prof.walls);
 
-  t0 = Clock::now();
   if (s.needRebuild || neighborListsExpired(s)) {
     buildNeighborLists(s);
     s.needRebuild = false;
     ++prof.rebuildCount;
   }
-  prof.broadphase += secondsSince(t0);
+  lap(prof.broadphase);
 
   s.maxStiffnessPerMass = 0.0;
   s.maxOverlapRatio = 0.0;
   s.energy.contactNormalElastic = 0.0;
   s.energy.contactTangentialElastic = 0.0;
-  t0 = Clock::now();
   computePairForces(s);
-  prof.pairForces += secondsSince(t0);
+  lap(prof.pairForces);
 
-  t0 = Clock::now();
   applyParticleLoads(s);
   computeBondForces(s);
-  prof.bondForces += secondsSince(t0);
+  lap(prof.bondForces);
 
-  t0 = Clock::now();
   computeWallForces(s);
-  prof.wallForces += secondsSince(t0);
+  lap(prof.wallForces);
 
-  t0 = Clock::now();
   if (!integrateHalf2(s)) status |= kStepNonFinite;
-  prof.integrate += secondsSince(t0);
+  lap(prof.integrate);
 
   s.time += s.dt;
   ++s.stepCount;
@@ -238,16 +366,24 @@ uint32_t World::step() {
   // Numerical trouble: the stiffest contact must be resolved by the step. For a Hertz spring
   // of stiffness S_n, the oscillation half-period is pi sqrt(m*/S_n); dt * sqrt(S_n/m*) > 0.3
   // leaves fewer than about 10 steps in it.
-  std::ostringstream detail;
   const double stepPerPeriod = s.dt * std::sqrt(s.maxStiffnessPerMass);
-  if (stepPerPeriod > kMaxStepTimesContactFrequency) {
-    status |= kStepTooLarge;
+  if (stepPerPeriod > kMaxStepTimesContactFrequency) status |= kStepTooLarge;
+  if (s.maxOverlapRatio > kMaxOverlapRatio) status |= kStepLargeOverlap;
+  s.lastStatus = status;
+  if (status == kStepOk) {
+    s.lastStatusDetail.clear();
+    return status;
+  }
+  // The message is built only when a check fails (a stream costs about as much as a small
+  // world's contact stage).
+  std::ostringstream detail;
+  detail << "step " << s.stepCount << " (t = " << s.time << " s): ";
+  if (status & kStepTooLarge) {
     detail << "time step " << s.dt << " s too large for the stiffest contact: dt*sqrt(k/m*) = "
            << stepPerPeriod << " > " << kMaxStepTimesContactFrequency << " (use dt <= "
            << kMaxStepTimesContactFrequency / std::sqrt(s.maxStiffnessPerMass) << " s); ";
   }
-  if (s.maxOverlapRatio > kMaxOverlapRatio) {
-    status |= kStepLargeOverlap;
+  if (status & kStepLargeOverlap) {
     detail << "overlap of " << 100.0 * s.maxOverlapRatio
            << " % of a sphere radius (limit " << 100.0 * kMaxOverlapRatio
            << " %): particles pass through each other or a wall; ";
@@ -255,13 +391,7 @@ uint32_t World::step() {
   if (status & kStepNonFinite) {
     detail << "a particle position or velocity is NaN or infinite; ";
   }
-  s.lastStatus = status;
   s.lastStatusDetail = detail.str();
-  if (status != kStepOk) {
-    std::ostringstream head;
-    head << "step " << s.stepCount << " (t = " << s.time << " s): ";
-    s.lastStatusDetail = head.str() + s.lastStatusDetail;
-  }
   return status;
 }
 

@@ -42,6 +42,11 @@ struct WallState {
   std::vector<uint8_t> edgeActive;
   std::vector<uint8_t> vertexActive;               ///< per vertex: 0 if every edge at it is flat
   std::vector<Vec3> faceNormals;                   ///< per triangle, world, unit (right-hand order)
+  std::vector<Vec3> localFaceNormals;              ///< per triangle, wall frame, unit (zero if degenerate)
+  /// The pose rotation that faceNormals were turned by (a wall that only translates, like a
+  /// press ram or an indenter, keeps its normals); faceNormalsValid false: not yet turned.
+  Quat faceNormalsRotation = Quat::Identity();
+  bool faceNormalsValid = false;
   std::vector<Vec3> vertices;                      ///< per vertex, world, current (unit: m)
   std::vector<Vec3> verticesAtBuild;               ///< per vertex, world, at the last list rebuild
   Vec3 planePointAtBuild = Vec3::Zero();
@@ -110,6 +115,9 @@ struct WorldState {
   std::vector<int> templateIndex;
   std::vector<int> firstSphere;      ///< per particle + 1 sentinel: spheres [first[i], first[i+1])
   bool allSingleSpheres = true;      ///< every particle is one sphere: sphere index = particle index
+  /// When allSingleSpheres, per coordinate (3 per particle, index 3 i + axis), for the
+  /// integrator's straight loops: 1/m (1/kg), 1/I (1/(kg m^2)) and the weight m g (N).
+  std::vector<double> coordinateInvMass, coordinateInvInertia, coordinateWeight;
 
   // ---- spheres ----
   std::vector<Vec3> spherePos;       ///< world centre (m)
@@ -170,6 +178,10 @@ struct WorldState {
 };
 
 // Stage functions of the step (each in its own .cpp), in the order World::step calls them.
+/// Fills the per-coordinate copies of the masses and inertias (WorldState::coordinateInvMass
+/// ...) from the per-particle arrays; called at creation, and by any code that changes a mass
+/// or inertia through World::stateUnchecked (tests that hold a particle fixed).
+void fillCoordinateArrays(WorldState& s);          // dem/world.cpp
 void buildNeighborLists(WorldState& s);            // dem/neighbor_grid.cpp
 bool neighborListsExpired(const WorldState& s);    // dem/neighbor_grid.cpp
 void computePairForces(WorldState& s);             // dem/contacts.cpp

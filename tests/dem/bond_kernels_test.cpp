@@ -262,5 +262,42 @@ TEST(BondKernels, LargeStepRotationsAreHandedOverExactly) {
   }
 }
 
+TEST(BondKernels, ParallelBondNormalThatTurnedFarIsHandedOver) {
+  // One parallel bond whose stored normal (with shear and bending in its plane) lies `angle`
+  // off the chord, one step: the centred kernel's in-plane form of the turn must give the
+  // general kernel's loads, and hand the bond over from a turn of 60 degrees on.
+  struct Case { double angle; bool centredExpected; };
+  const Case cases[] = {{1e-4, true}, {0.3, true}, {1.0, true}, {1.1, false}, {2.5, false}};
+  for (const Case& c : cases) {
+    WorldDef def = latticeDef(2, 1, 1, {bondType(BondLaw::ParallelBond)}, false);
+    def.timeStep = 1e-6;
+    World centred(def), general(def);
+    general.stateUnchecked().bonds.generalKernelOnly = true;
+    for (World* w : {&centred, &general}) {
+      WorldState& s = w->stateUnchecked();
+      s.angularVelocity[1] = Vec3(0.5, 3.0, -2.0);
+      s.velocity[1] = Vec3(1e-3, 2e-3, -1e-3);
+      auto& f = s.bonds.blocks[0].field;
+      const int h = s.bonds.historyOffset;
+      const Vec3 n0 = Eigen::AngleAxisd(c.angle, Vec3(0.0, 0.6, 0.8)) * Vec3::UnitX();
+      const Vec3 shear = n0.cross(Vec3(0.2, 1.0, 0.3)) * 0.05, bend = n0.cross(Vec3(-0.4, 0.1, 1.0)) * 2e-4;
+      for (int i = 0; i < 3; ++i) {
+        f[kNormalX + h + i][0] = n0[i];
+        f[kShearForceX + h + i][0] = shear[i];
+        f[kBendingMomentX + h + i][0] = bend[i];
+      }
+      computeBondForces(s);
+    }
+    EXPECT_EQ(centred.stateUnchecked().bonds.centredBondSteps, c.centredExpected ? 1 : 0) << "angle " << c.angle;
+    const BondLoads& a = centred.bondLoads()[0];
+    const BondLoads& b = general.bondLoads()[0];
+    const double scale = a.forceOnB.norm() + a.torqueOnA.norm() / kR + a.torqueOnB.norm() / kR;
+    const double diff = (a.forceOnB - b.forceOnB).norm() + (a.torqueOnA - b.torqueOnA).norm() / kR +
+                        (a.torqueOnB - b.torqueOnB).norm() / kR;
+    EXPECT_GT(scale, 0.0);
+    EXPECT_LE(diff, 1e-12 * scale) << "angle " << c.angle;
+  }
+}
+
 }  // namespace
 }  // namespace dem

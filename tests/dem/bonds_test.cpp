@@ -54,6 +54,7 @@ void clamp(World& world, int i) {
   s.velocity[i].setZero();
   s.angularMomentum[i].setZero();
   s.angularVelocity[i].setZero();
+  fillCoordinateArrays(s);  // the integrator's per-coordinate copies
 }
 
 TEST(Bonds, StiffnessMatrixSymmetricWithRigidNullSpace) {

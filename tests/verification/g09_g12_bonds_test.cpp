@@ -56,6 +56,7 @@ void clamp(World& world, int i) {
   s.velocity[i].setZero();
   s.angularMomentum[i].setZero();
   s.angularVelocity[i].setZero();
+  fillCoordinateArrays(s);  // the integrator's per-coordinate copies
 }
 
 /// Pins particle i: position components `axes` (x, y, z mask) held at their initial value,
