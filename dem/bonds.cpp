@@ -846,9 +846,12 @@ AGRIDEM_ALWAYS_INLINE void setRow3(double (&f)[kBondFieldCount][kBondBlockSize],
 /// times the unit v is (2/w) atan(t)/t v, by the series of atan(t)/t to t^16 (the first omitted
 /// term, t^18/19, is below 6e-21: exact to round-off), without atan2 and sqrt.
 AGRIDEM_ALWAYS_INLINE V3 smallRotationVector(const Q4& q, double invW, double t2) {
-  const double series =
-      1.0 + t2 * (-1.0 / 3.0 + t2 * (1.0 / 5.0 + t2 * (-1.0 / 7.0 + t2 * (1.0 / 9.0 + t2 * (-1.0 / 11.0 +
-      t2 * (1.0 / 13.0 + t2 * (-1.0 / 15.0 + t2 * (1.0 / 17.0))))))));
+  // Estrin's scheme (pairs of terms in t^2, then t^4 and t^8): four dependent multiply-adds
+  // instead of Horner's nine, on the kernel's longest dependency chain.
+  const double t4 = t2 * t2, t8 = t4 * t4;
+  const double p0 = 1.0 - t2 * (1.0 / 3.0), p1 = 1.0 / 5.0 - t2 * (1.0 / 7.0);
+  const double p2 = 1.0 / 9.0 - t2 * (1.0 / 11.0), p3 = 1.0 / 13.0 - t2 * (1.0 / 15.0);
+  const double series = (p0 + t4 * p1) + t8 * ((p2 + t4 * p3) + t8 * (1.0 / 17.0));
   const double scale = 2.0 * invW * series;
   return {scale * q.x, scale * q.y, scale * q.z};
 }
@@ -980,7 +983,7 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoCentredLanes(BondBlock& blk, BondGather& g,
   const int count = blk.laneCount;
   for (int c = 0; c < count; ++c) {
     const V3 d{g.dx[c], g.dy[c], g.dz[c]};
-    const double l = std::sqrt(dot(d, d)), invL = 1.0 / l;
+    const double l = std::sqrt(dot(d, d)), invL = 1.0 / l;  // 1/l: off the chain to the arc
     const V3 e1 = invL * d;
     const Q4 frameA = Q4{g.qA[0][c], g.qA[1][c], g.qA[2][c], g.qA[3][c]} *
                       Q4{f[kFrameAW][c], f[kFrameAW + 1][c], f[kFrameAW + 2][c], f[kFrameAW + 3][c]};
@@ -992,14 +995,23 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoCentredLanes(BondBlock& blk, BondGather& g,
     const Q4 half{1.0 + sign * relative.w, sign * relative.x, sign * relative.y, sign * relative.z};
     const Q4 mean = frameA * half;  // |mean|^2 = m
     const double m = mean.w * mean.w + mean.x * mean.x + mean.y * mean.y + mean.z * mean.z;
-    // The chord in the mean frame times m: mean* e1 mean = (w^2 - |v|^2) e1 + 2 (v.e1) v - 2 w v x e1.
+    // The chord in the mean frame times m l: mean* d mean = (w^2 - |v|^2) d + 2 (v.d) v - 2 w v x d
+    // (from d, not e1 = d / l: the division stays off the dependency chain).
     const V3 meanV{mean.x, mean.y, mean.z};
-    const V3 chord = (mean.w * mean.w - dot(meanV, meanV)) * e1 + (2.0 * dot(meanV, e1)) * meanV -
-                     (2.0 * mean.w) * cross(meanV, e1);
+    const V3 chord = (mean.w * mean.w - dot(meanV, meanV)) * d + (2.0 * dot(meanV, d)) * meanV -
+                     (2.0 * mean.w) * cross(meanV, d);
     // The smallest rotation from x to it: (1 + x.e, x x e) = (1 + e.x, 0, -e.z, e.y) with
-    // e = chord / m, times m.
-    const Q4 arc{m + chord.x, 0.0, -chord.z, chord.y};
-    const Q4 toA = conj(arc) * conj(half), toB = conj(arc) * half;
+    // e = chord / (m l), times m l.
+    const Q4 arc{m * l + chord.x, 0.0, -chord.z, chord.y};
+    // toA = arc* half* and toB = arc* half share their products (arc.x = 0): with p = arc*,
+    // p h = (p_w h_w - p.h, p_w h + h_w p + p x h) and p h* = (p_w h_w + p.h, -p_w h + h_w p - p x h).
+    const double pw = arc.w, py = -arc.y, pz = -arc.z;
+    const double ww0 = pw * half.w, pDotH = py * half.y + pz * half.z;
+    const V3 pwH{pw * half.x, pw * half.y, pw * half.z};
+    const V3 hwP{0.0, half.w * py, half.w * pz};
+    const V3 pCrossH{py * half.z - pz * half.y, pz * half.x, -py * half.x};
+    const Q4 toB{ww0 - pDotH, pwH.x + hwP.x + pCrossH.x, pwH.y + hwP.y + pCrossH.y, pwH.z + hwP.z + pCrossH.z};
+    const Q4 toA{ww0 + pDotH, hwP.x - pwH.x - pCrossH.x, hwP.y - pwH.y - pCrossH.y, hwP.z - pwH.z - pCrossH.z};
     const double invWA = 1.0 / toA.w, invWB = 1.0 / toB.w;
     const double tA2 = (toA.x * toA.x + toA.y * toA.y + toA.z * toA.z) * invWA * invWA;
     const double tB2 = (toB.x * toB.x + toB.y * toB.y + toB.z * toB.z) * invWB * invWB;
@@ -1015,22 +1027,21 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoCentredLanes(BondBlock& blk, BondGather& g,
     const double mAy = k5 * thA.y + k6 * thB.y, mBy = k6 * thA.y + k5 * thB.y;
     const double vyB = (mAz + mBz) * invL, vzB = -(mAy + mBy) * invL;
     // Element frame E = E_m a as a rotation matrix (the sandwich e v e* over |e|^2), and the
-    // loads in world.
+    // loads in world. Its x axis is the chord e1 (a turns x onto the chord in the mean frame),
+    // so only the y and z columns are formed.
     const Q4 e = mean * arc;
     const double ww = e.w * e.w, xx = e.x * e.x, yy = e.y * e.y, zz = e.z * e.z, xy = e.x * e.y, xz = e.x * e.z,
                  yz = e.y * e.z, wx = e.w * e.x, wy = e.w * e.y, wz = e.w * e.z;
     const double invE2 = 1.0 / (ww + xx + yy + zz), twoInvE2 = 2.0 * invE2;
-    const V3 axisX{(ww + xx - yy - zz) * invE2, (xy + wz) * twoInvE2, (xz - wy) * twoInvE2};
     const V3 axisY{(xy - wz) * twoInvE2, (ww - xx + yy - zz) * invE2, (yz + wx) * twoInvE2};
     const V3 axisZ{(xz + wy) * twoInvE2, (yz - wx) * twoInvE2, (ww - xx - yy + zz) * invE2};
-    const V3 force = -N * axisX + vyB * axisY + vzB * axisZ;
-    const V3 momentOnA = T * axisX - mAy * axisY - mAz * axisZ;
-    const V3 momentOnB = -T * axisX - mBy * axisY - mBz * axisZ;
+    const V3 force = -N * e1 + vyB * axisY + vzB * axisZ;
+    const V3 momentOnA = T * e1 - mAy * axisY - mAz * axisZ;
+    const V3 momentOnB = -T * e1 - mBy * axisY - mBz * axisZ;
     const double shear = std::sqrt(vyB * vyB + vzB * vzB), torsion = std::abs(T);
     const double bending = std::sqrt(larger(mAy * mAy + mAz * mAz, mBy * mBy + mBz * mBz));
-    const double energy = 0.5 * k1 * u * u + 0.5 * k4 * twist * twist +
-                          0.5 * (k5 * (thA.z * thA.z + thB.z * thB.z) + 2.0 * k6 * thA.z * thB.z) +
-                          0.5 * (k5 * (thA.y * thA.y + thB.y * thB.y) + 2.0 * k6 * thA.y * thB.y);
+    // Half the deformations times the loads (the element's energy, theta . K theta / 2).
+    const double energy = 0.5 * (N * u + T * twist + mAy * thA.y + mBy * thB.y + mAz * thA.z + mBz * thB.z);
     const double ratioT = N * f[kBreakScale0][c] + bending * f[kBreakScale0 + 1][c];
     const double ratioC = -N * f[kBreakScale0 + 2][c] + bending * f[kBreakScale0 + 3][c];
     const double ratioS = shear * f[kBreakScale0 + 4][c] + torsion * f[kBreakScale0 + 5][c];
