@@ -1089,8 +1089,8 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoCentredLanes(BondBlock& blk, BondGather& g,
 
 /// The bonds of one block: gather the ends, run the centred kernels over the lanes, then in
 /// bond order add the kept lanes' loads to the particles and hand the others to generalBond.
-/// Built for x86-64-v3 besides the baseline (AGRIDEM_HOT_CLONES): the lane loops then run four
-/// bonds at a time.
+/// Built for x86-64-v4 and x86-64-v3 besides the baseline (AGRIDEM_HOT_CLONES): the lane loops
+/// then run eight or four bonds at a time.
 AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool anyDamped, BondTotals& totals) {
   BondTable& bt = s.bonds;
   BondBlock& blk = bt.blocks[blockIndex];

@@ -69,9 +69,10 @@ struct ContactBatch {
 };
 
 /// Forces of a batch of sphere-sphere contacts between single-sphere particles (sphere i is
-/// particle i, its centre the centre of mass, both lever arms along the normal). Built twice,
-/// for x86-64-v3 (AVX2, FMA) and the baseline, and picked at load time for the processor:
-/// the batch's square roots then run four at a time (15 % of the packed benchmark).
+/// particle i, its centre the centre of mass, both lever arms along the normal). Built for
+/// x86-64-v4, x86-64-v3 and the baseline (AGRIDEM_HOT_CLONES), and picked at load time for the
+/// processor: the batch's square roots then run four or eight at a time (15 % of the packed
+/// benchmark).
 AGRIDEM_HOT_CLONES void processSingleSphereBatch(WorldState& s, ContactBatch& b, PairTotals& t) {
   for (int c = 0; c < b.count; ++c) {
     b.dist[c] = std::sqrt(b.dist2[c]);

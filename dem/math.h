@@ -15,10 +15,13 @@
 #define AGRIDEM_ALWAYS_INLINE inline
 #endif
 
-/// Compiles a hot function for x86-64-v3 (AVX2, FMA) besides the baseline and dispatches at
-/// load time (GCC's function multi-versioning); elsewhere a plain function.
+/// Compiles a hot function for x86-64-v4 (AVX-512) and x86-64-v3 (AVX2, FMA) besides the
+/// baseline and dispatches at load time to the best one the processor runs (GCC's function
+/// multi-versioning); elsewhere a plain function. On an AVX-512 processor the v4 build of the
+/// bond stage is 1.2x (parallel bond) to 1.5x (Timoshenko beam) the v3 one: 32 vector
+/// registers, far fewer spills (docs/performance.md §6).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
-#define AGRIDEM_HOT_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define AGRIDEM_HOT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define AGRIDEM_HOT_CLONES
 #endif
