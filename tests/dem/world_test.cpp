@@ -32,6 +32,42 @@ TEST(World, FreeFallMatchesClosedForm) {
   EXPECT_LT((world.velocities()[0] - v).norm(), 1e-12);
 }
 
+TEST(World, SphereIntegratorMatchesGeneralLoop) {
+  // Worlds of single spheres take the straight-loop integrator (sphereHalf1 ...), others the
+  // general loop. A free sphere, tracked orientation, in both: the same trajectory to
+  // round-off, and both on the closed forms (free fall; a free sphere's spin is constant, so
+  // its orientation is exp(t w) q0). Spins of 0.002 and 0.02 rad per step: the series form, and
+  // the exact one it hands over to.
+  for (const double spin : {2e3, 2e4}) {
+    WorldDef def = singleMaterialDef(2650.0, 1e5, 0.25, 0.5, 0.3);
+    addSphereTemplate(def, 0.0025);
+    def.trackSphereOrientation = true;
+    def.timeStep = 1e-6;
+    const Vec3 x0(0.1, -0.2, 1.0), v0(0.3, 0.0, 2.0), w = spin * Vec3(0.48, -0.6, 0.64);
+    const Quat q0(Eigen::AngleAxisd(0.7, Vec3(0.0, 0.6, 0.8)));
+    def.particles.push_back(ParticleDef{0, x0, q0, v0, w});
+    World spheres(def);
+    // The same sphere beside a two-sphere clump 10 m away (no contact): the general loop.
+    WorldDef mixed = def;
+    mixed.templates.push_back(TemplateDef{"pair", {SphereDef{Vec3(-0.001, 0, 0), 0.002}, SphereDef{Vec3(0.001, 0, 0), 0.002}}, 0});
+    mixed.particles.push_back(ParticleDef{1, Vec3(10.0, 0, 0), Quat::Identity(), Vec3::Zero(), Vec3::Zero()});
+    World general(mixed);
+    for (int k = 0; k < 2000; ++k) {
+      ASSERT_EQ(spheres.step(), kStepOk);
+      ASSERT_EQ(general.step(), kStepOk);
+    }
+    EXPECT_LT((spheres.positions()[0] - general.positions()[0]).norm(), 1e-15) << spin;
+    EXPECT_LT((spheres.velocities()[0] - general.velocities()[0]).norm(), 1e-14) << spin;
+    EXPECT_LT((spheres.angularVelocities()[0] - general.angularVelocities()[0]).norm(), 1e-12 * spin) << spin;
+    EXPECT_LT(spheres.orientations()[0].angularDistance(general.orientations()[0]), 1e-12) << spin;
+    const double t = spheres.time();
+    EXPECT_LT((spheres.positions()[0] - (x0 + v0 * t + 0.5 * def.gravity * t * t)).norm(), 1e-12) << spin;
+    const Quat exact = Quat(Eigen::AngleAxisd(w.norm() * t, w.normalized())) * q0;
+    EXPECT_LT(spheres.orientations()[0].angularDistance(exact), 1e-10) << spin;
+    EXPECT_TRUE(spheres.angularVelocities()[0].isApprox(w, 1e-14)) << spin;
+  }
+}
+
 /// A sphere held between two planes with a pre-overlap oscillates smoothly (always in
 /// contact, no damping); returns its height after `duration` at step dt.
 double squeezedSphereHeight(double dt, double duration) {
