@@ -213,8 +213,15 @@ void computeWallForces(WorldState& s) {
     // Touching features of this sphere.
     hits.clear();
     for (int k = kBegin; k < kEnd; ++k) {
-      const int wi = s.wallCandWall[k];
-      FeatureHit hit = hitFeature(s.walls[wi], wi, s.wallCandTri[k], p, true);
+      const int wi = s.wallCandWall[k], triangle = s.wallCandTri[k];
+      const WallState& wall = s.walls[wi];
+      if (triangle >= 0) {
+        // A triangle is no closer than its plane: most candidates of the list (within the
+        // skin) end here, before the closest-point search.
+        const double h = (p - wall.vertices[wall.triangles[triangle][0]]).dot(wall.faceNormals[triangle]);
+        if (h * h >= radius2) continue;
+      }
+      FeatureHit hit = hitFeature(wall, wi, triangle, p, true);
       if (hit.distance2 < radius2) hits.push_back(hit);
     }
     if (hits.empty()) continue;
