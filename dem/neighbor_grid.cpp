@@ -5,6 +5,8 @@
 // pairs is carried across a rebuild by merging the old and new lists, both sorted by (i, j).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "dem/world_state.h"
 
@@ -193,14 +195,29 @@ void buildWallList(WorldState& s) {
   }
 }
 
+/// Largest |p_i - q_i|^2 over n points (flat x, y, z arrays). The maximum is taken over the
+/// bit patterns as unsigned integers, which order non-negative doubles as their values do: an
+/// integer maximum vectorises, a floating-point one does not without relaxed math.
+AGRIDEM_HOT_CLONES double maxSquaredDisplacement(int n, const double* __restrict p, const double* __restrict q) {
+  uint64_t largest = 0;
+  for (int i = 0; i < n; ++i) {
+    const double dx = p[3 * i] - q[3 * i], dy = p[3 * i + 1] - q[3 * i + 1], dz = p[3 * i + 2] - q[3 * i + 2];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    uint64_t bits;
+    std::memcpy(&bits, &d2, sizeof bits);
+    largest = bits > largest ? bits : largest;
+  }
+  double result;
+  std::memcpy(&result, &largest, sizeof result);
+  return result;
+}
+
 }  // namespace
 
 bool neighborListsExpired(const WorldState& s) {
   // A pair stays covered while the two displacements together stay below the skin.
-  double maxSphere2 = 0.0;
-  for (size_t i = 0; i < s.spherePos.size(); ++i) {
-    maxSphere2 = std::max(maxSphere2, (s.spherePos[i] - s.spherePosAtBuild[i]).squaredNorm());
-  }
+  const double maxSphere2 = maxSquaredDisplacement(static_cast<int>(s.spherePos.size()), s.spherePos.data()->data(),
+                                                   s.spherePosAtBuild.data()->data());
   const double maxSphere = std::sqrt(maxSphere2);
   if (2.0 * maxSphere > s.def.skin) return true;
   double maxWall = 0.0;  // largest displacement of a wall point since the rebuild (m)
