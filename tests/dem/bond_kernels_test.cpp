@@ -206,6 +206,29 @@ TEST(BondKernels, BreaksAreTheSameEvents) {
   EXPECT_LT(loads.worst(), 1e-9);
 }
 
+/// Sets bond 0's parallel-bond history (the copy the next step reads): the last normal n0, a
+/// shear force and a bending moment in its plane, and a twisting moment.
+void setParallelHistory(WorldState& s, const Vec3& n0, double twist) {
+  auto& f = s.bonds.blocks[0].field;
+  const int h = s.bonds.historyOffset;
+  const Vec3 shear = n0.cross(Vec3(0.2, 1.0, 0.3)) * 0.05, bend = n0.cross(Vec3(-0.4, 0.1, 1.0)) * 2e-4;
+  for (int i = 0; i < 3; ++i) {
+    f[kNormalX + h + i][0] = n0[i];
+    f[kShearForceX + h + i][0] = shear[i];
+    f[kBendingMomentX + h + i][0] = bend[i];
+  }
+  f[kTwistMoment + h][0] = twist;
+}
+
+/// |a - b| of two bonds' loads (the force, and the torques over kR) relative to a's size,
+/// which must not be zero.
+double relativeLoadDifference(const BondLoads& a, const BondLoads& b) {
+  const double scale = a.forceOnB.norm() + a.torqueOnA.norm() / kR + a.torqueOnB.norm() / kR;
+  EXPECT_GT(scale, 0.0);
+  return ((a.forceOnB - b.forceOnB).norm() + (a.torqueOnA - b.torqueOnA).norm() / kR +
+          (a.torqueOnB - b.torqueOnB).norm() / kR) / scale;
+}
+
 TEST(BondKernels, LargeStepRotationsAreHandedOverExactly) {
   // One bond, one step from set states: the second end turned by `angle` about a skew axis
   // (bends and twists beyond the centred kernels' series) and spinning at `spin` (a turn of
@@ -232,16 +255,7 @@ TEST(BondKernels, LargeStepRotationsAreHandedOverExactly) {
         s.velocity[1] = Vec3(1e-3, 2e-3, -1e-3);
         s.position[1] += Vec3(1e-9, -2e-9, 3e-9);
         // A parallel-bond history to turn: last normal slightly off the chord, loads in its plane.
-        auto& f = s.bonds.blocks[0].field;
-        const int h = s.bonds.historyOffset;
-        const Vec3 n0 = Vec3(1.0, 2e-4, -1e-4).normalized();
-        const Vec3 shear = n0.cross(Vec3(0.2, 1.0, 0.3)) * 0.05, bend = n0.cross(Vec3(-0.4, 0.1, 1.0)) * 2e-4;
-        for (int i = 0; i < 3; ++i) {
-          f[kNormalX + h + i][0] = n0[i];
-          f[kShearForceX + h + i][0] = shear[i];
-          f[kBendingMomentX + h + i][0] = bend[i];
-        }
-        f[kTwistMoment + h][0] = 1e-4;
+        setParallelHistory(s, Vec3(1.0, 2e-4, -1e-4).normalized(), 1e-4);
         computeBondForces(s);
       }
       const bool parallelTurnsOnly = law == BondLaw::ParallelBond && c.spin == 0.0;
@@ -252,11 +266,8 @@ TEST(BondKernels, LargeStepRotationsAreHandedOverExactly) {
           << "law " << static_cast<int>(law) << " angle " << c.angle << " spin " << c.spin;
       const BondLoads& a = centred.bondLoads()[0];
       const BondLoads& b = general.bondLoads()[0];
-      const double scale = a.forceOnB.norm() + a.torqueOnA.norm() / kR + a.torqueOnB.norm() / kR;
-      const double diff = (a.forceOnB - b.forceOnB).norm() + (a.torqueOnA - b.torqueOnA).norm() / kR +
-                          (a.torqueOnB - b.torqueOnB).norm() / kR;
-      EXPECT_GT(scale, 0.0);
-      EXPECT_LE(diff, 1e-12 * scale) << "law " << static_cast<int>(law) << " angle " << c.angle << " spin " << c.spin;
+      EXPECT_LE(relativeLoadDifference(a, b), 1e-12)
+          << "law " << static_cast<int>(law) << " angle " << c.angle << " spin " << c.spin;
       EXPECT_NEAR(a.strainEnergy, b.strainEnergy, 1e-12 * b.strainEnergy);
     }
   }
@@ -277,25 +288,11 @@ TEST(BondKernels, ParallelBondNormalThatTurnedFarIsHandedOver) {
       WorldState& s = w->stateUnchecked();
       s.angularVelocity[1] = Vec3(0.5, 3.0, -2.0);
       s.velocity[1] = Vec3(1e-3, 2e-3, -1e-3);
-      auto& f = s.bonds.blocks[0].field;
-      const int h = s.bonds.historyOffset;
-      const Vec3 n0 = Eigen::AngleAxisd(c.angle, Vec3(0.0, 0.6, 0.8)) * Vec3::UnitX();
-      const Vec3 shear = n0.cross(Vec3(0.2, 1.0, 0.3)) * 0.05, bend = n0.cross(Vec3(-0.4, 0.1, 1.0)) * 2e-4;
-      for (int i = 0; i < 3; ++i) {
-        f[kNormalX + h + i][0] = n0[i];
-        f[kShearForceX + h + i][0] = shear[i];
-        f[kBendingMomentX + h + i][0] = bend[i];
-      }
+      setParallelHistory(s, Eigen::AngleAxisd(c.angle, Vec3(0.0, 0.6, 0.8)) * Vec3::UnitX(), 0.0);
       computeBondForces(s);
     }
     EXPECT_EQ(centred.stateUnchecked().bonds.centredBondSteps, c.centredExpected ? 1 : 0) << "angle " << c.angle;
-    const BondLoads& a = centred.bondLoads()[0];
-    const BondLoads& b = general.bondLoads()[0];
-    const double scale = a.forceOnB.norm() + a.torqueOnA.norm() / kR + a.torqueOnB.norm() / kR;
-    const double diff = (a.forceOnB - b.forceOnB).norm() + (a.torqueOnA - b.torqueOnA).norm() / kR +
-                        (a.torqueOnB - b.torqueOnB).norm() / kR;
-    EXPECT_GT(scale, 0.0);
-    EXPECT_LE(diff, 1e-12 * scale) << "angle " << c.angle;
+    EXPECT_LE(relativeLoadDifference(centred.bondLoads()[0], general.bondLoads()[0]), 1e-12) << "angle " << c.angle;
   }
 }
 
