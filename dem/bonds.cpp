@@ -1216,10 +1216,13 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
   // The kernels write every lane of their rows. Saved first: in a block of both laws, the
   // loads that the Timoshenko kernel overwrites in the lanes that the parallel one kept.
   constexpr int kLoadRows = kBondFieldCount - kForceOnBX;
-  double savedLoads[kLoadRows][kBondBlockSize];
-  double kept[kBondBlockSize] = {};
-  double power[kBondBlockSize] = {};
   auto& f = blk.field;
+  // g.keep and g.dampingPower end as the lanes kept by a centred kernel and their dashpot
+  // dissipation: a kernel's own output in a block of one law; a block of both laws merges the
+  // parallel kernel's into the Timoshenko kernel's.
+  if (!parallel && !timoshenko) {
+    for (int c = 0; c < count; ++c) g.keep[c] = 0.0;
+  }
   if (parallel) {
     for (int c = 0; c < count; ++c) g.keep[c] = blk.lane[c] == BondLane::ParallelCentred ? 1.0 : 0.0;
     if (anyDamped) {
@@ -1229,28 +1232,33 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
       if (bt.historyOffset == 0) parallelCentredLanes<0, false>(blk, g, dt);
       else parallelCentredLanes<kHistoryRows, false>(blk, g, dt);
     }
-    for (int c = 0; c < count; ++c) {
-      kept[c] = g.keep[c];
-      power[c] = g.dampingPower[c];
-    }
   }
   if (timoshenko) {
+    double savedLoads[kLoadRows][kBondBlockSize];
+    double parallelKept[kBondBlockSize], parallelPower[kBondBlockSize];
     if (parallel) {
+      for (int c = 0; c < count; ++c) {
+        parallelKept[c] = g.keep[c];
+        parallelPower[c] = g.dampingPower[c];
+      }
       for (int r = 0; r < kLoadRows; ++r)
         for (int c = 0; c < count; ++c) savedLoads[r][c] = f[kForceOnBX + r][c];
     }
     for (int c = 0; c < count; ++c) g.keep[c] = blk.lane[c] == BondLane::TimoshenkoCentred ? 1.0 : 0.0;
     if (anyDamped) timoshenkoCentredLanes<true>(blk, g, dt);
     else timoshenkoCentredLanes<false>(blk, g, dt);
-    for (int c = 0; c < count; ++c) {
-      if (g.keep[c] != 0.0) {
-        kept[c] = 1.0;
-        power[c] = g.dampingPower[c];
-      } else if (kept[c] != 0.0) {
+    if (parallel) {
+      // The Timoshenko kernel wrote the loads of every lane: the parallel ones kept get theirs back.
+      for (int c = 0; c < count; ++c) {
+        if (g.keep[c] != 0.0 || parallelKept[c] == 0.0) continue;
+        g.keep[c] = 1.0;
+        g.dampingPower[c] = parallelPower[c];
         for (int r = 0; r < kLoadRows; ++r) f[kForceOnBX + r][c] = savedLoads[r][c];
       }
     }
   }
+  const double* kept = g.keep;
+  const double* power = g.dampingPower;
   // Scatter, in bond order. The bonds are sorted by particle pair, so runs of lanes share end
   // A: its force and torque are summed in registers over the run and added once (adding each
   // lane's to memory would chain every lane on the last one's store).
