@@ -1259,45 +1259,25 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
   }
   const double* kept = g.keep;
   const double* power = g.dampingPower;
-  // Scatter, in bond order. The bonds are sorted by particle pair, so runs of lanes share end
-  // A: its force and torque are summed in registers over the run and added once (adding each
-  // lane's to memory would chain every lane on the last one's store).
+  // Scatter, in bond order.
   Vec3* force = s.force.data();
   Vec3* torque = s.torque.data();
   const int firstBond = blockIndex * kBondBlockSize;
-  int runA = -1;
-  Vec3 runForceA = Vec3::Zero(), runTorqueA = Vec3::Zero();
-  auto flushRun = [&] {
-    if (runA < 0) return;
-    force[runA] += runForceA;
-    torque[runA] += runTorqueA;
-    runA = -1;
-  };
   for (int c = 0; c < count; ++c) {
     if (kept[c] == 0.0) {
-      if (blk.lane[c] != BondLane::Inactive) {
-        flushRun();
-        generalBond(s, firstBond + c, blk, c, totals);
-      }
+      if (blk.lane[c] != BondLane::Inactive) generalBond(s, firstBond + c, blk, c, totals);
       continue;
     }
     ++bt.centredBondSteps;
     const int a = blk.particleA[c], b = blk.particleB[c];
-    if (a != runA) {
-      flushRun();
-      runA = a;
-      runForceA.setZero();
-      runTorqueA.setZero();
-    }
     const Vec3 forceOnB(f[kForceOnBX][c], f[kForceOnBX + 1][c], f[kForceOnBX + 2][c]);
-    runForceA -= forceOnB;
+    force[a] -= forceOnB;
     force[b] += forceOnB;
-    runTorqueA += Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);
+    torque[a] += Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);
     torque[b] += Vec3(f[kTorqueOnBX][c], f[kTorqueOnBX + 1][c], f[kTorqueOnBX + 2][c]);
     totals.elastic += f[kStrainEnergy][c];
     totals.damping += power[c];
   }
-  flushRun();
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -27,6 +29,14 @@
 #endif
 
 namespace dem {
+
+/// The bit pattern of a double. Tests on it (an exponent of all ones; the order of non-negative
+/// values) are integer operations, which vectorise where floating-point reductions do not.
+AGRIDEM_ALWAYS_INLINE uint64_t doubleBits(double v) {
+  uint64_t bits;
+  std::memcpy(&bits, &v, sizeof bits);
+  return bits;
+}
 
 using Vec3 = Eigen::Vector3d;       ///< 3-vector (unit and frame stated where used)
 using Quat = Eigen::Quaterniond;    ///< unit quaternion: body frame -> world frame

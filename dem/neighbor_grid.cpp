@@ -5,7 +5,6 @@
 // pairs is carried across a rebuild by merging the old and new lists, both sorted by (i, j).
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <cstring>
 
 #include "dem/world_state.h"
@@ -202,9 +201,7 @@ AGRIDEM_HOT_CLONES double maxSquaredDisplacement(int n, const double* __restrict
   uint64_t largest = 0;
   for (int i = 0; i < n; ++i) {
     const double dx = p[3 * i] - q[3 * i], dy = p[3 * i + 1] - q[3 * i + 1], dz = p[3 * i + 2] - q[3 * i + 2];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    uint64_t bits;
-    std::memcpy(&bits, &d2, sizeof bits);
+    const uint64_t bits = doubleBits(dx * dx + dy * dy + dz * dz);
     largest = bits > largest ? bits : largest;
   }
   double result;

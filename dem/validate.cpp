@@ -355,8 +355,8 @@ WallState makeWallState(const WallDef& def) {
   }
   w.vertices = w.localVertices;
   w.verticesAtBuild = w.vertices;
-  w.faceNormals.resize(w.triangles.size());
   for (size_t t = 0; t < w.triangles.size(); ++t) w.localFaceNormals.push_back(normalOf(static_cast<int>(t)));
+  w.faceNormals = w.localFaceNormals;  // turned by the identity (faceNormalsRotation)
   return w;
 }
 

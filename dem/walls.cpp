@@ -175,10 +175,9 @@ void updateWallVertices(WorldState& s) {
         w.vertices[v] = r * w.localVertices[v] + w.pose.position;
       }
       // Normals turn with the wall; a pose that only translates keeps them.
-      if (!w.faceNormalsValid || !w.faceNormalsRotation.coeffs().cwiseEqual(w.pose.rotation.coeffs()).all()) {
+      if (w.faceNormalsRotation.coeffs() != w.pose.rotation.coeffs()) {
         for (size_t t = 0; t < w.triangles.size(); ++t) w.faceNormals[t] = r * w.localFaceNormals[t];
         w.faceNormalsRotation = w.pose.rotation;
-        w.faceNormalsValid = true;
       }
     }
     w.poseChanged = false;

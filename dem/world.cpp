@@ -2,7 +2,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <sstream>
 
 #include "dem/dem.h"
@@ -23,12 +22,10 @@ Vec3 applyInverseInertia(const WorldState& s, int i, const Vec3& v) {
   return r * (s.invInertiaBody[i] * (r.transpose() * v));
 }
 
-/// 1 if any of the n doubles is NaN or infinite, else 0, as an integer OR over the exponent
-/// bits (a floating-point sum or max would keep the loops around it from vectorising).
+/// 1 if v is NaN or infinite (exponent bits all ones), else 0: OR-ed over a loop, an integer
+/// test that keeps it vectorised (a floating-point sum or max would not).
 AGRIDEM_ALWAYS_INLINE uint64_t nonFiniteBit(double v) {
-  uint64_t bits;
-  std::memcpy(&bits, &v, sizeof bits);
-  return static_cast<uint64_t>(((bits >> 52) & 0x7ff) == 0x7ff);
+  return static_cast<uint64_t>(((doubleBits(v) >> 52) & 0x7ff) == 0x7ff);
 }
 
 // The straight loops of the integrator for worlds of single spheres (s.allSingleSpheres;

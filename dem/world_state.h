@@ -44,9 +44,8 @@ struct WallState {
   std::vector<Vec3> faceNormals;                   ///< per triangle, world, unit (right-hand order)
   std::vector<Vec3> localFaceNormals;              ///< per triangle, wall frame, unit (zero if degenerate)
   /// The pose rotation that faceNormals were turned by (a wall that only translates, like a
-  /// press ram or an indenter, keeps its normals); faceNormalsValid false: not yet turned.
+  /// press ram or an indenter, keeps its normals).
   Quat faceNormalsRotation = Quat::Identity();
-  bool faceNormalsValid = false;
   std::vector<Vec3> vertices;                      ///< per vertex, world, current (unit: m)
   std::vector<Vec3> verticesAtBuild;               ///< per vertex, world, at the last list rebuild
   Vec3 planePointAtBuild = Vec3::Zero();
@@ -177,11 +176,12 @@ struct WorldState {
   StepProfile profile;
 };
 
-// Stage functions of the step (each in its own .cpp), in the order World::step calls them.
 /// Fills the per-coordinate copies of the masses and inertias (WorldState::coordinateInvMass
 /// ...) from the per-particle arrays; called at creation, and by any code that changes a mass
-/// or inertia through World::stateUnchecked (tests that hold a particle fixed).
-void fillCoordinateArrays(WorldState& s);          // dem/world.cpp
+/// or inertia through World::stateUnchecked (tests that hold a particle fixed). dem/world.cpp.
+void fillCoordinateArrays(WorldState& s);
+
+// Stage functions of the step (each in its own .cpp), in the order World::step calls them.
 void buildNeighborLists(WorldState& s);            // dem/neighbor_grid.cpp
 bool neighborListsExpired(const WorldState& s);    // dem/neighbor_grid.cpp
 void computePairForces(WorldState& s);             // dem/contacts.cpp
