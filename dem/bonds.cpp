@@ -175,8 +175,10 @@ void fillBondBlocks(WorldState& s) {
                            : (centred ? BondLane::TimoshenkoCentred : BondLane::TimoshenkoGeneral);
     if (blk.lane[c] == BondLane::ParallelCentred) ++blk.parallelCentredCount;
     if (blk.lane[c] == BondLane::TimoshenkoCentred) ++blk.timoshenkoCentredCount;
+    if (!centred) ++blk.generalCount;
     blk.particleA[c] = bt.particleA[k];
     blk.particleB[c] = bt.particleB[k];
+    blk.maxParticle = std::max({blk.maxParticle, bt.particleA[k], bt.particleB[k]});
     auto& f = blk.field;
     const std::array<double, 6>& kk = bt.stiffness[k];
     f[kAxialStiffness][c] = kk[0];
@@ -185,6 +187,9 @@ void fillBondBlocks(WorldState& s) {
     f[kBendStiffness][c] = kk[4];
     f[kBendCoupling][c] = kk[5];
     f[kShearCompliance][c] = 1.0 / kk[1];
+    f[kShearStepStiffness][c] = kk[1] * s.dt;
+    f[kTwistStepStiffness][c] = kk[3] * s.dt;
+    f[kBendStepStiffness][c] = kk[4] * s.dt;
     f[kTwistCompliance][c] = 1.0 / kk[3];
     f[kBendCompliance][c] = 1.0 / kk[4];
     f[kRestLength][c] = bt.restLength[k];
@@ -702,6 +707,7 @@ void breakBond(WorldState& s, int k, BondBlock& blk, int lane, const BondKernelO
   bt.state[k] = BondState::Broken;
   if (blk.lane[lane] == BondLane::ParallelCentred) --blk.parallelCentredCount;
   if (blk.lane[lane] == BondLane::TimoshenkoCentred) --blk.timoshenkoCentredCount;
+  if (blk.lane[lane] == BondLane::ParallelGeneral || blk.lane[lane] == BondLane::TimoshenkoGeneral) --blk.generalCount;
   blk.lane[lane] = BondLane::Inactive;
   --bt.intactCount;
   totals.breakage += out.energy;
@@ -860,8 +866,18 @@ AGRIDEM_ALWAYS_INLINE V3 smallRotationVector(const Q4& q, double invW, double t2
   return {scale * q.x, scale * q.y, scale * q.z};
 }
 
+/// The centred kernels run over groups of this many lanes: a loop of fixed length inside the
+/// loop over the groups, which GCC vectorises with one base address for all the block's rows
+/// (over the lanes as one loop, it kept a pointer per row and spilled them: 9 % of the bond
+/// stage). kBondBlockSize is a multiple of it.
+inline constexpr int kLaneGroup = 8;
+static_assert(kBondBlockSize % kLaneGroup == 0);
+
 /// The end particles' data of a block's lanes (world frame).
 struct BondGather {
+  /// Lanes the kernels compute: the block's, rounded up to whole groups; the gather fills the
+  /// ones past the last bond with a copy of its data (finite, and dropped).
+  int laneCount = 0;
   double dx[kBondBlockSize], dy[kBondBlockSize], dz[kBondBlockSize];     ///< x_B - x_A (unit: m)
   double dvx[kBondBlockSize], dvy[kBondBlockSize], dvz[kBondBlockSize];  ///< v_B - v_A (unit: m/s)
   double wAx[kBondBlockSize], wAy[kBondBlockSize], wAz[kBondBlockSize];  ///< w_A (unit: rad/s)
@@ -878,16 +894,18 @@ struct BondGather {
 /// 7 multiplies instead of 15, and no part along n to drop (a round-off part along n0 is not
 /// carried over). Then the turn about n by phi = (w_A + w_B)/2 . n dt: cos(phi) v +
 /// sin(phi) n x v, the two from their series to phi^6 (|phi| < 0.01; first omitted terms below
-/// 3e-21). The kernel runs on a hot stage whose multiplies are its bound: without bond damping
-/// (Damped false) the dashpot terms are left out.
+/// 3e-21). The kernel runs on a hot stage whose multiplies are its bound: without
+/// bond damping (Damped false) the dashpot terms are left out, the increments' stiffnesses are
+/// taken times dt from the block, and the torque on B is the sum's complement.
 template <int Current, bool Damped>
 AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, double dt) {
   // The history copy read (Current) and written (Next), known at compile time: the vectoriser
   // then sees that the rows written are not the rows read.
   constexpr int Next = kHistoryRows - Current;
   auto& f = blk.field;
-  const int count = blk.laneCount;
-  for (int c = 0; c < count; ++c) {
+  const double halfDt = 0.5 * dt;
+  for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)  // groups of lanes (kLaneGroup), one body:
+  for (int c = c0; c < c0 + kLaneGroup; ++c) {
     const V3 d{g.dx[c], g.dy[c], g.dz[c]};
     const V3 wA{g.wAx[c], g.wAy[c], g.wAz[c]}, wB{g.wBx[c], g.wBy[c], g.wBz[c]};
     const double l = std::sqrt(dot(d, d));
@@ -902,33 +920,32 @@ AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, d
     V3 fs = fs0 - (arcScale * dot(n, fs0)) * arcAxis;
     V3 mb = mb0 - (arcScale * dot(n, mb0)) * arcAxis;
     // Turn about the normal.
-    const double phi = 0.5 * dot(wA + wB, n) * dt, phi2 = phi * phi;
+    const double phi = dot(wA + wB, n) * halfDt, phi2 = phi * phi;
     const double cosPhi = 1.0 - phi2 * (1.0 / 2.0 - phi2 * (1.0 / 24.0 - phi2 * (1.0 / 720.0)));
     const double sinPhi = phi * (1.0 - phi2 * (1.0 / 6.0 - phi2 * (1.0 / 120.0 - phi2 * (1.0 / 5040.0))));
     fs = cosPhi * fs + sinPhi * cross(n, fs);
     mb = cosPhi * mb + sinPhi * cross(n, mb);
     // Increments from the relative motion of the material points at the contact point:
-    // v_B + w_B x (c - x_B) - v_A - w_A x (c - x_A), with c - x_A = f d, c - x_B = (f - 1) d.
-    const V3 vRel = V3{g.dvx[c], g.dvy[c], g.dvz[c]} + cross((fraction - 1.0) * wB - fraction * wA, d);
+    // v_B + w_B x (c - x_B) - v_A - w_A x (c - x_A), with c - x_A = f d, c - x_B = (f - 1) d,
+    // so the spin term is ((f - 1) w_B - f w_A) x d = (f (w_B - w_A) - w_B) x d.
+    const V3 wRel = wB - wA;
+    const V3 vRel = V3{g.dvx[c], g.dvy[c], g.dvz[c]} + cross(fraction * wRel - wB, d);
     const double axialRate = dot(vRel, n);
     const V3 vShear = vRel - axialRate * n;
-    const V3 wRel = wB - wA;
     const double wTwist = dot(wRel, n);
     const V3 wBend = wRel - wTwist * n;
-    const double kn = f[kAxialStiffness][c], ks = f[kShearStiffness][c], kt = f[kTwistStiffness][c],
-                 kb = f[kBendStiffness][c];
-    fs = fs - (ks * dt) * vShear;
-    mb = mb - (kb * dt) * wBend;
-    const double mt = f[kTwistMoment + Current][c] - kt * dt * wTwist;
+    fs = fs - f[kShearStepStiffness][c] * vShear;
+    mb = mb - f[kBendStepStiffness][c] * wBend;
+    const double mt = f[kTwistMoment + Current][c] - f[kTwistStepStiffness][c] * wTwist;
     const double stretch = l - f[kRestLength][c];
-    const double N = kn * stretch;
+    const double N = f[kAxialStiffness][c] * stretch;
     const V3 force = fs - N * n;
     const V3 moment = mb + mt * n;
     const double shear2 = dot(fs, fs), bending2 = dot(mb, mb);
-    const double shear = std::sqrt(shear2), bending = std::sqrt(bending2), torsion = std::abs(mt);
     // N^2 / k_n = N u, and the compliances for the rest.
     const double energy = 0.5 * (N * stretch + shear2 * f[kShearCompliance][c] + bending2 * f[kBendCompliance][c] +
                                  mt * mt * f[kTwistCompliance][c]);
+    const double shear = std::sqrt(shear2), bending = std::sqrt(bending2), torsion = std::abs(mt);
     // Break test (generalBond books the breaks).
     const double ratioT = N * f[kBreakScale0][c] + bending * f[kBreakScale0 + 1][c];
     const double ratioC = -N * f[kBreakScale0 + 2][c] + bending * f[kBreakScale0 + 3][c];
@@ -946,9 +963,10 @@ AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, d
       power = (cn * axialRate * axialRate + cs * dot(vShear, vShear) + ct * wTwist * wTwist +
                cb * dot(wBend, wBend)) * dt;
     }
+    // Their sum is -d x F (no multiplies for the second).
     const V3 dCrossF = cross(d, totalForce);
-    const V3 torqueOnB = (fraction - 1.0) * dCrossF + totalMoment;
     const V3 torqueOnA = -(fraction * dCrossF) - totalMoment;
+    const V3 torqueOnB = -dCrossF - torqueOnA;
     // Written in every lane (a conditional store would keep a branch in the loop body, which
     // must stay straight to vectorise): the history into the copy that the step writes, the
     // loads over what a lane of another kind had (generalBond rewrites the lanes dropped). &
@@ -984,8 +1002,8 @@ AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, d
 template <bool Damped>
 AGRIDEM_ALWAYS_INLINE void timoshenkoCentredLanes(BondBlock& blk, BondGather& g, double dt) {
   auto& f = blk.field;
-  const int count = blk.laneCount;
-  for (int c = 0; c < count; ++c) {
+  for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)  // groups of lanes (kLaneGroup), one body:
+  for (int c = c0; c < c0 + kLaneGroup; ++c) {
     const V3 d{g.dx[c], g.dy[c], g.dz[c]};
     const double l = std::sqrt(dot(d, d)), invL = 1.0 / l;  // 1/l: off the chain to the arc
     const V3 e1 = invL * d;
@@ -1096,13 +1114,7 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoCentredLanes(BondBlock& blk, BondGather& g,
 // a load and a store per coordinate and lane (12 % off the bond stage). A separate function
 // with its own target (the hot functions' baseline build cannot hold AVX2 code), called where
 // the processor has AVX2.
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
-#define AGRIDEM_GATHER_AVX2 1
-
-bool gatherHasAvx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
-}
+#if AGRIDEM_X86_AVX2
 
 /// Rows x, y, z of four (x, y, z, *) vectors.
 __attribute__((target("avx2"))) inline void storeRows3(__m256d d0, __m256d d1, __m256d d2, __m256d d3, double* rowX,
@@ -1114,30 +1126,48 @@ __attribute__((target("avx2"))) inline void storeRows3(__m256d d0, __m256d d1, _
   _mm256_storeu_pd(rowZ, _mm256_permute2f128_pd(xz01, xz23, 0x31));
 }
 
-/// The 3-vector i of the flat array p as (x, y, z, 0): the fourth double is masked off, so
-/// nothing past the array's end is read.
+/// The 3-vector i of the flat array p as (x, y, z, *): with `Masked`, the fourth double is
+/// masked off (0), so that nothing past the array's end is read; else it is the next vector's
+/// x (one plain load: the masked load is the slower).
+template <bool Masked>
 __attribute__((target("avx2"))) inline __m256d load3(const double* p, int i) {
-  return _mm256_maskload_pd(p + 3 * i, _mm256_set_epi64x(0, -1, -1, -1));
+  if constexpr (Masked) return _mm256_maskload_pd(p + 3 * i, _mm256_set_epi64x(0, -1, -1, -1));
+  else return _mm256_loadu_pd(p + 3 * i);
+}
+
+/// Rows x, y, z of the four 3-vectors p[b[j]] - p[a[j]] (flat array p).
+template <bool Masked>
+__attribute__((target("avx2"))) inline void storeDifferenceRows(const double* p, const int* a, const int* b,
+                                                                 double* rowX, double* rowY, double* rowZ) {
+  storeRows3(_mm256_sub_pd(load3<Masked>(p, b[0]), load3<Masked>(p, a[0])),
+             _mm256_sub_pd(load3<Masked>(p, b[1]), load3<Masked>(p, a[1])),
+             _mm256_sub_pd(load3<Masked>(p, b[2]), load3<Masked>(p, a[2])),
+             _mm256_sub_pd(load3<Masked>(p, b[3]), load3<Masked>(p, a[3])), rowX, rowY, rowZ);
+}
+
+/// Rows x, y, z of the four 3-vectors p[ends[j]].
+template <bool Masked>
+__attribute__((target("avx2"))) inline void storeVectorRows(const double* p, const int* ends, double* rowX,
+                                                             double* rowY, double* rowZ) {
+  storeRows3(load3<Masked>(p, ends[0]), load3<Masked>(p, ends[1]), load3<Masked>(p, ends[2]),
+             load3<Masked>(p, ends[3]), rowX, rowY, rowZ);
 }
 
 /// processBondBlock's gather for lanes [0, laneCount), laneCount a multiple of 4: x_B - x_A,
 /// and with `spins` v_B - v_A, w_A, w_B, and with `quats` both orientations (flat arrays:
-/// Vec3 three doubles, Quat x, y, z, w).
+/// Vec3 three doubles, Quat x, y, z, w). `Masked` where an end is the last particle.
+template <bool Masked>
 __attribute__((target("avx2"))) void gatherFourLanesAvx2(const double* x, const double* v, const double* w,
                                                          const double* q, const int* endA, const int* endB,
                                                          int laneCount, bool spins, bool quats, BondGather& g) {
   for (int c = 0; c < laneCount; c += 4) {
     const int* a = endA + c;
     const int* b = endB + c;
-    storeRows3(_mm256_sub_pd(load3(x, b[0]), load3(x, a[0])), _mm256_sub_pd(load3(x, b[1]), load3(x, a[1])),
-               _mm256_sub_pd(load3(x, b[2]), load3(x, a[2])), _mm256_sub_pd(load3(x, b[3]), load3(x, a[3])),
-               g.dx + c, g.dy + c, g.dz + c);
+    storeDifferenceRows<Masked>(x, a, b, g.dx + c, g.dy + c, g.dz + c);
     if (spins) {
-      storeRows3(_mm256_sub_pd(load3(v, b[0]), load3(v, a[0])), _mm256_sub_pd(load3(v, b[1]), load3(v, a[1])),
-                 _mm256_sub_pd(load3(v, b[2]), load3(v, a[2])), _mm256_sub_pd(load3(v, b[3]), load3(v, a[3])),
-                 g.dvx + c, g.dvy + c, g.dvz + c);
-      storeRows3(load3(w, a[0]), load3(w, a[1]), load3(w, a[2]), load3(w, a[3]), g.wAx + c, g.wAy + c, g.wAz + c);
-      storeRows3(load3(w, b[0]), load3(w, b[1]), load3(w, b[2]), load3(w, b[3]), g.wBx + c, g.wBy + c, g.wBz + c);
+      storeDifferenceRows<Masked>(v, a, b, g.dvx + c, g.dvy + c, g.dvz + c);
+      storeVectorRows<Masked>(w, a, g.wAx + c, g.wAy + c, g.wAz + c);
+      storeVectorRows<Masked>(w, b, g.wBx + c, g.wBy + c, g.wBz + c);
     }
     if (quats) {
       for (const int* ends : {a, b}) {
@@ -1154,8 +1184,102 @@ __attribute__((target("avx2"))) void gatherFourLanesAvx2(const double* x, const 
     }
   }
 }
-#else
-#define AGRIDEM_GATHER_AVX2 0
+
+/// Four lanes of rows x, y, z (from rowX ... + 0..3) as four (x, y, z, 0) vectors, lanes off
+/// `mask` as zeros: the inverse of storeRows3.
+__attribute__((target("avx2"))) inline void loadColumns3(const double* rowX, const double* rowY, const double* rowZ,
+                                                          __m256d mask, __m256d (&v)[4]) {
+  const __m256d zero = _mm256_setzero_pd();
+  const __m256d rx = _mm256_and_pd(_mm256_loadu_pd(rowX), mask), ry = _mm256_and_pd(_mm256_loadu_pd(rowY), mask);
+  const __m256d rz = _mm256_and_pd(_mm256_loadu_pd(rowZ), mask);
+  const __m256d xy02 = _mm256_unpacklo_pd(rx, ry), xy13 = _mm256_unpackhi_pd(rx, ry);  // x0 y0 x2 y2, x1 y1 x3 y3
+  const __m256d z02 = _mm256_unpacklo_pd(rz, zero), z13 = _mm256_unpackhi_pd(rz, zero);  // z0 0 z2 0, z1 0 z3 0
+  v[0] = _mm256_permute2f128_pd(xy02, z02, 0x20);
+  v[1] = _mm256_permute2f128_pd(xy13, z13, 0x20);
+  v[2] = _mm256_permute2f128_pd(xy02, z02, 0x31);
+  v[3] = _mm256_permute2f128_pd(xy13, z13, 0x31);
+}
+
+/// processBondBlock's scatter for lanes [0, laneCount), laneCount a multiple of 4: the loads
+/// of the kept lanes (keep != 0) added to `sums` of their two ends, a vector load, add and
+/// store per end and load (the other lanes add zeros); their strain energy and dashpot
+/// dissipation added to `elastic` and `damping`. Returns the number of lanes kept.
+__attribute__((target("avx2"))) int scatterFourLanesAvx2(const BondBlock& blk, const double* keep, const double* power,
+                                                         int laneCount, EndLoadSum* sums, double* elastic,
+                                                         double* damping) {
+  const auto& f = blk.field;
+  __m256d energySum = _mm256_setzero_pd(), powerSum = _mm256_setzero_pd();
+  int keptCount = 0;
+  for (int c = 0; c < laneCount; c += 4) {
+    const __m256d mask = _mm256_cmp_pd(_mm256_loadu_pd(keep + c), _mm256_setzero_pd(), _CMP_NEQ_OQ);
+    keptCount += __builtin_popcount(static_cast<unsigned>(_mm256_movemask_pd(mask)));
+    energySum = _mm256_add_pd(energySum, _mm256_and_pd(_mm256_loadu_pd(f[kStrainEnergy] + c), mask));
+    powerSum = _mm256_add_pd(powerSum, _mm256_and_pd(_mm256_loadu_pd(power + c), mask));
+    __m256d forceOnB[4], torqueOnA[4], torqueOnB[4];
+    loadColumns3(f[kForceOnBX] + c, f[kForceOnBX + 1] + c, f[kForceOnBX + 2] + c, mask, forceOnB);
+    loadColumns3(f[kTorqueOnAX] + c, f[kTorqueOnAX + 1] + c, f[kTorqueOnAX + 2] + c, mask, torqueOnA);
+    loadColumns3(f[kTorqueOnBX] + c, f[kTorqueOnBX + 1] + c, f[kTorqueOnBX + 2] + c, mask, torqueOnB);
+    for (int j = 0; j < 4; ++j) {
+      EndLoadSum& a = sums[blk.particleA[c + j]];
+      EndLoadSum& b = sums[blk.particleB[c + j]];
+      _mm256_store_pd(a.force, _mm256_sub_pd(_mm256_load_pd(a.force), forceOnB[j]));
+      _mm256_store_pd(a.torque, _mm256_add_pd(_mm256_load_pd(a.torque), torqueOnA[j]));
+      _mm256_store_pd(b.force, _mm256_add_pd(_mm256_load_pd(b.force), forceOnB[j]));
+      _mm256_store_pd(b.torque, _mm256_add_pd(_mm256_load_pd(b.torque), torqueOnB[j]));
+    }
+  }
+  alignas(32) double e[4], d[4];
+  _mm256_store_pd(e, energySum);
+  _mm256_store_pd(d, powerSum);
+  *elastic += (e[0] + e[1]) + (e[2] + e[3]);
+  *damping += (d[0] + d[1]) + (d[2] + d[3]);
+  return keptCount;
+}
+
+/// Four (x, y, z, *) vectors as the twelve packed doubles of four 3-vectors.
+__attribute__((target("avx2"))) inline void packFour3(__m256d r0, __m256d r1, __m256d r2, __m256d r3, __m256d& p0,
+                                                       __m256d& p1, __m256d& p2) {
+  // p0 = x0 y0 z0 x1, p1 = y1 z1 x2 y2, p2 = z2 x3 y3 z3.
+  p0 = _mm256_blend_pd(r0, _mm256_permute4x64_pd(r1, 0x00), 0x8);
+  p1 = _mm256_blend_pd(_mm256_permute4x64_pd(r1, 0x09), _mm256_permute4x64_pd(r2, 0x40), 0xc);
+  p2 = _mm256_blend_pd(_mm256_permute4x64_pd(r2, 0x02), _mm256_permute4x64_pd(r3, 0x90), 0xe);
+}
+
+/// The vectorised scatter's sums added to the particles' loads (flat arrays of packed
+/// 3-vectors), four particles at a time, and zeroed for the next step.
+__attribute__((target("avx2"))) void addEndLoadSums(int particleCount, EndLoadSum* sums, double* force,
+                                                    double* torque) {
+  const __m256d zero = _mm256_setzero_pd();
+  int i = 0;
+  for (; i + 4 <= particleCount; i += 4) {
+    EndLoadSum* q = sums + i;
+    __m256d f0, f1, f2, t0, t1, t2;
+    packFour3(_mm256_load_pd(q[0].force), _mm256_load_pd(q[1].force), _mm256_load_pd(q[2].force),
+              _mm256_load_pd(q[3].force), f0, f1, f2);
+    packFour3(_mm256_load_pd(q[0].torque), _mm256_load_pd(q[1].torque), _mm256_load_pd(q[2].torque),
+              _mm256_load_pd(q[3].torque), t0, t1, t2);
+    double* fp = force + 3 * i;
+    double* tp = torque + 3 * i;
+    _mm256_storeu_pd(fp, _mm256_add_pd(_mm256_loadu_pd(fp), f0));
+    _mm256_storeu_pd(fp + 4, _mm256_add_pd(_mm256_loadu_pd(fp + 4), f1));
+    _mm256_storeu_pd(fp + 8, _mm256_add_pd(_mm256_loadu_pd(fp + 8), f2));
+    _mm256_storeu_pd(tp, _mm256_add_pd(_mm256_loadu_pd(tp), t0));
+    _mm256_storeu_pd(tp + 4, _mm256_add_pd(_mm256_loadu_pd(tp + 4), t1));
+    _mm256_storeu_pd(tp + 8, _mm256_add_pd(_mm256_loadu_pd(tp + 8), t2));
+    for (int j = 0; j < 4; ++j) {
+      _mm256_store_pd(q[j].force, zero);
+      _mm256_store_pd(q[j].torque, zero);
+    }
+  }
+  for (; i < particleCount; ++i) {
+    EndLoadSum& sum = sums[i];
+    for (int a = 0; a < 3; ++a) {
+      force[3 * i + a] += sum.force[a];
+      torque[3 * i + a] += sum.torque[a];
+    }
+    sum = EndLoadSum{};
+  }
+}
 #endif
 
 /// The bonds of one block: gather the ends, run the centred kernels over the lanes, then in
@@ -1181,10 +1305,13 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
   const double* q = orientation->coeffs().data();  // x, y, z, w
   const bool spins = parallel || anyDamped;
   int gathered = 0;
-#if AGRIDEM_GATHER_AVX2
-  if (gatherHasAvx2()) {
+#if AGRIDEM_X86_AVX2
+  if (cpuHasAvx2()) {
     gathered = count - count % 4;
-    gatherFourLanesAvx2(x, v, w, q, blk.particleA, blk.particleB, gathered, spins, timoshenko, g);
+    if (blk.maxParticle + 1 < static_cast<int>(s.position.size()))
+      gatherFourLanesAvx2<false>(x, v, w, q, blk.particleA, blk.particleB, gathered, spins, timoshenko, g);
+    else
+      gatherFourLanesAvx2<true>(x, v, w, q, blk.particleA, blk.particleB, gathered, spins, timoshenko, g);
   }
 #endif
   for (int c = gathered; c < count; ++c) {
@@ -1212,6 +1339,16 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
       }
     }
   }
+  // The lanes past the last bond, up to a whole group, get a copy of its data.
+  g.laneCount = (count + kLaneGroup - 1) / kLaneGroup * kLaneGroup;
+  for (int c = count; c < g.laneCount; ++c) {
+    for (double* row : {g.dx, g.dy, g.dz, g.dvx, g.dvy, g.dvz, g.wAx, g.wAy, g.wAz, g.wBx, g.wBy, g.wBz})
+      row[c] = row[count - 1];
+    for (int k = 0; k < 4; ++k) {
+      g.qA[k][c] = g.qA[k][count - 1];
+      g.qB[k][c] = g.qB[k][count - 1];
+    }
+  }
   const double dt = s.dt;
   // The kernels write every lane of their rows. Saved first: in a block of both laws, the
   // loads that the Timoshenko kernel overwrites in the lanes that the parallel one kept.
@@ -1224,7 +1361,7 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
     for (int c = 0; c < count; ++c) g.keep[c] = 0.0;
   }
   if (parallel) {
-    for (int c = 0; c < count; ++c) g.keep[c] = blk.lane[c] == BondLane::ParallelCentred ? 1.0 : 0.0;
+    for (int c = 0; c < g.laneCount; ++c) g.keep[c] = blk.lane[c] == BondLane::ParallelCentred ? 1.0 : 0.0;
     if (anyDamped) {
       if (bt.historyOffset == 0) parallelCentredLanes<0, true>(blk, g, dt);
       else parallelCentredLanes<kHistoryRows, true>(blk, g, dt);
@@ -1244,7 +1381,7 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
       for (int r = 0; r < kLoadRows; ++r)
         for (int c = 0; c < count; ++c) savedLoads[r][c] = f[kForceOnBX + r][c];
     }
-    for (int c = 0; c < count; ++c) g.keep[c] = blk.lane[c] == BondLane::TimoshenkoCentred ? 1.0 : 0.0;
+    for (int c = 0; c < g.laneCount; ++c) g.keep[c] = blk.lane[c] == BondLane::TimoshenkoCentred ? 1.0 : 0.0;
     if (anyDamped) timoshenkoCentredLanes<true>(blk, g, dt);
     else timoshenkoCentredLanes<false>(blk, g, dt);
     if (parallel) {
@@ -1259,24 +1396,41 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
   }
   const double* kept = g.keep;
   const double* power = g.dampingPower;
-  // Scatter, in bond order.
+  // Scatter: groups of four lanes into bt.endLoadSums where the processor has AVX2, the rest
+  // one lane at a time into the particles' loads. The energy and dissipation are summed
+  // locally: summed bond by bond into `totals` (in memory), they made a chain of dependent
+  // adds through the loop.
+  int vectorLanes = 0, keptCount = 0;
+  double elastic = 0.0, damping = 0.0;
+#if AGRIDEM_X86_AVX2
+  if (cpuHasAvx2()) {
+    vectorLanes = count - count % 4;
+    keptCount = scatterFourLanesAvx2(blk, kept, power, vectorLanes, bt.endLoadSums.data(), &elastic, &damping);
+  }
+#endif
   Vec3* force = s.force.data();
   Vec3* torque = s.torque.data();
-  const int firstBond = blockIndex * kBondBlockSize;
-  for (int c = 0; c < count; ++c) {
-    if (kept[c] == 0.0) {
-      if (blk.lane[c] != BondLane::Inactive) generalBond(s, firstBond + c, blk, c, totals);
-      continue;
-    }
-    ++bt.centredBondSteps;
+  for (int c = vectorLanes; c < count; ++c) {
+    if (kept[c] == 0.0) continue;
+    ++keptCount;
+    elastic += f[kStrainEnergy][c];
+    damping += power[c];
     const int a = blk.particleA[c], b = blk.particleB[c];
     const Vec3 forceOnB(f[kForceOnBX][c], f[kForceOnBX + 1][c], f[kForceOnBX + 2][c]);
     force[a] -= forceOnB;
     force[b] += forceOnB;
     torque[a] += Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);
     torque[b] += Vec3(f[kTorqueOnBX][c], f[kTorqueOnBX + 1][c], f[kTorqueOnBX + 2][c]);
-    totals.elastic += f[kStrainEnergy][c];
-    totals.damping += power[c];
+  }
+  totals.elastic += elastic;
+  totals.damping += damping;
+  bt.centredBondSteps += keptCount;
+  // The lanes that no centred kernel kept, to the general kernel (which may break a bond and
+  // change the block's counts).
+  if (keptCount != blk.parallelCentredCount + blk.timoshenkoCentredCount || blk.generalCount > 0) {
+    const int firstBond = blockIndex * kBondBlockSize;
+    for (int c = 0; c < count; ++c)
+      if (kept[c] == 0.0 && blk.lane[c] != BondLane::Inactive) generalBond(s, firstBond + c, blk, c, totals);
   }
 }
 
@@ -1293,6 +1447,8 @@ void computeBondForces(WorldState& s) {
   for (const BondTypeDef& t : s.def.bondTypes) anyDamped = anyDamped || t.dampingCoefficient > 0.0;
   BondTotals totals;
   const int blockCount = static_cast<int>(bt.blocks.size());
+  const size_t particleCount = s.position.size();
+  if (bt.endLoadSums.size() != particleCount) bt.endLoadSums.assign(particleCount, EndLoadSum{});
   for (int i = 0; i < blockCount; ++i) {
     BondBlock& blk = bt.blocks[i];
     if (bt.generalKernelOnly) {
@@ -1302,6 +1458,11 @@ void computeBondForces(WorldState& s) {
       processBondBlock(s, i, anyDamped, totals);
     }
   }
+#if AGRIDEM_X86_AVX2
+  if (cpuHasAvx2())
+    addEndLoadSums(static_cast<int>(particleCount), bt.endLoadSums.data(), s.force.data()->data(),
+                   s.torque.data()->data());
+#endif
   bt.historyOffset = kHistoryRows - bt.historyOffset;  // this step's history is now current
   s.energy.bondElastic = totals.elastic;
   s.energy.dissipatedBondDamping += totals.damping;

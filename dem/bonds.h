@@ -55,6 +55,9 @@ enum BondField : int {
   kFrameBW = kFrameAW + 4,           ///< BondTable::localFrameB as w, x, y, z
   /// ParallelBond: 1/(k_s A), 1/(k_s J), 1/(k_n I) for the strain energy (unit: m/N, 1/(N m))
   kShearCompliance = kFrameBW + 4, kTwistCompliance, kBendCompliance,
+  /// ParallelBond: k_s A dt, k_s J dt, k_n I dt, the increments' factors (the time step is
+  /// fixed at creation) (unit: N s/m, N m s)
+  kShearStepStiffness, kTwistStepStiffness, kBendStepStiffness,
   // ParallelBond history (unused by TimoshenkoBeam), world frame, in two copies: the current
   // one at these rows + BondTable::historyOffset; the step writes the other one.
   kNormalX,                          ///< unit normal A -> B of the last step, 3 rows
@@ -78,10 +81,22 @@ struct BondBlock {
   int laneCount = 0;                    ///< bonds in this block (kBondBlockSize but in the last)
   int parallelCentredCount = 0;         ///< lanes of kind ParallelCentred
   int timoshenkoCentredCount = 0;       ///< lanes of kind TimoshenkoCentred
+  int generalCount = 0;                 ///< lanes of kind ParallelGeneral or TimoshenkoGeneral
+  /// Largest particle index of the block's ends: the gather reads four doubles from a 3-vector
+  /// where it is not the last particle (the fourth, the next particle's, is dropped).
+  int maxParticle = 0;
   BondLane lane[kBondBlockSize] = {};
   int particleA[kBondBlockSize] = {};
   int particleB[kBondBlockSize] = {};
   double field[kBondFieldCount][kBondBlockSize] = {};
+};
+
+/// Sum of the centred bonds' loads on one particle in the step (BondTable::endLoadSums):
+/// padded to four doubles a vector, so that each bond adds to it by whole vector loads and
+/// stores.
+struct alignas(32) EndLoadSum {
+  double force[4] = {};   ///< x, y, z, 0 (unit: N, world)
+  double torque[4] = {};  ///< about the centre of mass (unit: N m, world)
 };
 
 /// Every bond of the World, SoA; all arrays are per bond, parallel, in creation order
@@ -127,6 +142,10 @@ struct BondTable {
   /// Test hook: every bond through the general kernel (the one for attachment points off the
   /// centre of mass), so that tests can compare it with the centred kernels on the same world.
   bool generalKernelOnly = false;
+  /// Per particle: the loads of the lanes that the vectorised scatter took in this step, added
+  /// to WorldState::force and torque at the end of the bond stage and zeroed there. The
+  /// scatter's bond-by-bond adds to the 3-vectors of WorldState took a quarter of the stage.
+  std::vector<EndLoadSum> endLoadSums;
   /// Bond-steps computed by the centred kernels since creation (the rest took the general one).
   int64_t centredBondSteps = 0;
   // Output of the last step:

@@ -22,6 +22,19 @@
 /// multi-versioning); elsewhere a plain function. On an AVX-512 processor the v4 build of the
 /// bond stage is 1.2x (parallel bond) to 1.5x (Timoshenko beam) the v3 one: 32 vector
 /// registers, far fewer spills (docs/performance.md §6).
+/// AGRIDEM_X86_AVX2: hand-written AVX2 loops (functions with target("avx2"), for the
+/// transposes that the vectoriser does not find) can be built; each runs only where
+/// cpuHasAvx2(), and a plain loop does the work elsewhere.
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#define AGRIDEM_X86_AVX2 1
+inline bool cpuHasAvx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
+#else
+#define AGRIDEM_X86_AVX2 0
+#endif
+
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define AGRIDEM_HOT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else

@@ -192,6 +192,9 @@ void buildWallList(WorldState& s) {
     s.wallCandWall[slot] = c.wall;
     s.wallCandTri[slot] = c.triangle;
   }
+  s.wallCandSpheres.clear();
+  for (int i = 0; i < sphereCount; ++i)
+    if (s.wallCandStart[i + 1] > s.wallCandStart[i]) s.wallCandSpheres.push_back(i);
 }
 
 /// Largest |p_i - q_i|^2 over n points (flat x, y, z arrays). The maximum is taken over the

@@ -185,8 +185,7 @@ void updateWallVertices(WorldState& s) {
   }
 }
 
-void computeWallForces(WorldState& s) {
-  const int sphereCount = static_cast<int>(s.spherePos.size());
+AGRIDEM_HOT_CLONES void computeWallForces(WorldState& s) {
   const int materialCount = s.materialCount;
   const double dt = s.dt;
   const bool allowAttractive = s.def.allowAttractiveNormalForce;
@@ -202,9 +201,8 @@ void computeWallForces(WorldState& s) {
   double maxStiffness = s.maxStiffnessPerMass, maxOverlapRatio = s.maxOverlapRatio;
   HertzMindlinResult r;
 
-  for (int i = 0; i < sphereCount; ++i) {
+  for (const int i : s.wallCandSpheres) {
     const int kBegin = s.wallCandStart[i], kEnd = s.wallCandStart[i + 1];
-    if (kBegin == kEnd) continue;
     const Vec3 p = s.spherePos[i];
     const double radius = s.radius[i];
     const double radius2 = radius * radius;

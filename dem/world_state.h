@@ -143,6 +143,9 @@ struct WorldState {
   std::vector<int> wallCandStart;
   std::vector<int> wallCandWall;
   std::vector<int> wallCandTri;
+  /// The spheres with a candidate, ascending: the wall stage visits these only (a stalk on two
+  /// supports has a few dozen of hundreds).
+  std::vector<int> wallCandSpheres;
   std::vector<WallContact> wallContacts;      ///< this step's, ordered by sphere
   std::vector<WallContact> wallContactsPrev;  ///< last step's (history source)
   std::vector<FeatureHit> scratchHits;        ///< per sphere, reused
