@@ -884,7 +884,8 @@ struct BondGather {
   double wBx[kBondBlockSize], wBy[kBondBlockSize], wBz[kBondBlockSize];  ///< w_B
   double qA[4][kBondBlockSize], qB[4][kBondBlockSize];                  ///< orientations as w, x, y, z
   double keep[kBondBlockSize];     ///< 1: the lane is of the kernel's kind (in); kept by it (out)
-  double dampingPower[kBondBlockSize];  ///< dashpot dissipation of the lane in the step (unit: J)
+  /// dashpot dissipation of the lane in the step (unit: J); written only where a bond type is damped
+  double dampingPower[kBondBlockSize];
 };
 
 /// Parallel bond of two centred ends (parallelBondKernel with p = x, c = x_A + f d). The
@@ -980,12 +981,11 @@ AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, d
     setRow3(f, kForceOnBX, c, totalForce);
     setRow3(f, kTorqueOnAX, c, torqueOnA);
     setRow3(f, kTorqueOnBX, c, torqueOnB);
+    // Not the magnitudes of the shear force and moments: updateBondLoads takes them from the
+    // history (a fifth fewer stores, on a loop that its stores bound).
     f[kAxialForce][c] = N;
-    f[kShearMagnitude][c] = shear;
-    f[kTorsion][c] = torsion;
-    f[kBendingMagnitude][c] = bending;
     f[kStrainEnergy][c] = energy;
-    g.dampingPower[c] = power;
+    if constexpr (Damped) g.dampingPower[c] = power;
     g.keep[c] = keep ? 1.0 : 0.0;
   }
 }
@@ -1104,7 +1104,7 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoCentredLanes(BondBlock& blk, BondGather& g,
     f[kTorsion][c] = torsion;
     f[kBendingMagnitude][c] = bending;
     f[kStrainEnergy][c] = energy;
-    g.dampingPower[c] = power;
+    if constexpr (Damped) g.dampingPower[c] = power;
     g.keep[c] = keep ? 1.0 : 0.0;
   }
 }
@@ -1203,7 +1203,8 @@ __attribute__((target("avx2"))) inline void loadColumns3(const double* rowX, con
 /// processBondBlock's scatter for lanes [0, laneCount), laneCount a multiple of 4: the loads
 /// of the kept lanes (keep != 0) added to `sums` of their two ends, a vector load, add and
 /// store per end and load (the other lanes add zeros); their strain energy and dashpot
-/// dissipation added to `elastic` and `damping`. Returns the number of lanes kept.
+/// dissipation (`power`, none if null) added to `elastic` and `damping`. Returns the number of
+/// lanes kept.
 __attribute__((target("avx2"))) int scatterFourLanesAvx2(const BondBlock& blk, const double* keep, const double* power,
                                                          int laneCount, EndLoadSum* sums, double* elastic,
                                                          double* damping) {
@@ -1214,7 +1215,7 @@ __attribute__((target("avx2"))) int scatterFourLanesAvx2(const BondBlock& blk, c
     const __m256d mask = _mm256_cmp_pd(_mm256_loadu_pd(keep + c), _mm256_setzero_pd(), _CMP_NEQ_OQ);
     keptCount += __builtin_popcount(static_cast<unsigned>(_mm256_movemask_pd(mask)));
     energySum = _mm256_add_pd(energySum, _mm256_and_pd(_mm256_loadu_pd(f[kStrainEnergy] + c), mask));
-    powerSum = _mm256_add_pd(powerSum, _mm256_and_pd(_mm256_loadu_pd(power + c), mask));
+    if (power) powerSum = _mm256_add_pd(powerSum, _mm256_and_pd(_mm256_loadu_pd(power + c), mask));
     __m256d forceOnB[4], torqueOnA[4], torqueOnB[4];
     loadColumns3(f[kForceOnBX] + c, f[kForceOnBX + 1] + c, f[kForceOnBX + 2] + c, mask, forceOnB);
     loadColumns3(f[kTorqueOnAX] + c, f[kTorqueOnAX + 1] + c, f[kTorqueOnAX + 2] + c, mask, torqueOnA);
@@ -1376,7 +1377,7 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
     if (parallel) {
       for (int c = 0; c < count; ++c) {
         parallelKept[c] = g.keep[c];
-        parallelPower[c] = g.dampingPower[c];
+        parallelPower[c] = anyDamped ? g.dampingPower[c] : 0.0;
       }
       for (int r = 0; r < kLoadRows; ++r)
         for (int c = 0; c < count; ++c) savedLoads[r][c] = f[kForceOnBX + r][c];
@@ -1395,7 +1396,7 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
     }
   }
   const double* kept = g.keep;
-  const double* power = g.dampingPower;
+  const double* power = anyDamped ? g.dampingPower : nullptr;  // the kernels write it only then
   // Scatter: groups of four lanes into bt.endLoadSums where the processor has AVX2, the rest
   // one lane at a time into the particles' loads. The energy and dissipation are summed
   // locally: summed bond by bond into `totals` (in memory), they made a chain of dependent
@@ -1414,7 +1415,7 @@ AGRIDEM_HOT_CLONES void processBondBlock(WorldState& s, int blockIndex, bool any
     if (kept[c] == 0.0) continue;
     ++keptCount;
     elastic += f[kStrainEnergy][c];
-    damping += power[c];
+    if (power) damping += power[c];
     const int a = blk.particleA[c], b = blk.particleB[c];
     const Vec3 forceOnB(f[kForceOnBX][c], f[kForceOnBX + 1][c], f[kForceOnBX + 2][c]);
     force[a] -= forceOnB;
@@ -1486,9 +1487,20 @@ void updateBondLoads(WorldState& s) {
     L.torqueOnA = Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);
     L.torqueOnB = Vec3(f[kTorqueOnBX][c], f[kTorqueOnBX + 1][c], f[kTorqueOnBX + 2][c]);
     L.axialForce = f[kAxialForce][c];
-    L.shearForce = f[kShearMagnitude][c];
-    L.torsion = f[kTorsion][c];
-    L.bendingMoment = f[kBendingMagnitude][c];
+    if (s.def.bondTypes[bt.type[k]].law == BondLaw::ParallelBond) {
+      // The parallel bond's elastic shear force and moments are its history of the step.
+      const int h = bt.historyOffset;
+      const auto norm3 = [&](int row) {
+        return std::sqrt(f[row][c] * f[row][c] + f[row + 1][c] * f[row + 1][c] + f[row + 2][c] * f[row + 2][c]);
+      };
+      L.shearForce = norm3(kShearForceX + h);
+      L.bendingMoment = norm3(kBendingMomentX + h);
+      L.torsion = std::abs(f[kTwistMoment + h][c]);
+    } else {
+      L.shearForce = f[kShearMagnitude][c];
+      L.torsion = f[kTorsion][c];
+      L.bendingMoment = f[kBendingMagnitude][c];
+    }
     L.strainEnergy = f[kStrainEnergy][c];
   }
   bt.loadsCurrent = true;

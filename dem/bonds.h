@@ -69,7 +69,9 @@ enum BondField : int {
   kForceOnBX = kNormalX + 2 * kHistoryRows,  ///< total force on B, damping included (unit: N), 3 rows
   kTorqueOnAX = kForceOnBX + 3,       ///< total torque on A about its centre of mass (unit: N m), 3 rows
   kTorqueOnBX = kTorqueOnAX + 3,      ///< on B, 3 rows
-  kAxialForce = kTorqueOnBX + 3,      ///< BondLoads::axialForce .. strainEnergy, 5 rows
+  /// BondLoads::axialForce .. strainEnergy, 5 rows; the parallel bond's shear force, torsion and
+  /// bending moment come from its history instead (the centred kernel leaves these rows).
+  kAxialForce = kTorqueOnBX + 3,
   kShearMagnitude, kTorsion, kBendingMagnitude, kStrainEnergy,
   kBondFieldCount
 };
