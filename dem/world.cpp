@@ -4,6 +4,10 @@
 #include <cmath>
 #include <sstream>
 
+#if defined(__x86_64__)
+#include <x86intrin.h>
+#endif
+
 #include "dem/dem.h"
 #include "dem/templates.h"
 #include "dem/validate.h"
@@ -14,6 +18,22 @@ namespace dem {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+int64_t clockNanoseconds() {
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch()).count();
+}
+
+/// The stage timers' clock. On x86-64 the time-stamp counter (a constant rate on the
+/// processors of the last fifteen years; about 11 ns a read on the shared VM, against 30 for
+/// steady_clock: seven reads a step were 2 % of a bonded stalk's step), turned into seconds by
+/// its rate against steady_clock over the World's life; elsewhere steady_clock in ns.
+uint64_t stageClock() {
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  return __rdtsc();
+#else
+  return static_cast<uint64_t>(clockNanoseconds());
+#endif
+}
 
 /// Inverse world-frame inertia of body i applied to v: R I_body^-1 R^T v.
 Vec3 applyInverseInertia(const WorldState& s, int i, const Vec3& v) {
@@ -299,6 +319,10 @@ World::World(const WorldDef& def) : m_state(std::make_unique<WorldState>()) {
   // Bonds: explicit and touching pairs, strengths, excluded contact pairs, dt check
   // against the bonds' critical step (dem/bonds.cpp; throws DefinitionError).
   createBonds(s);
+
+  // The stage clock's origin, for its rate (World::profile).
+  s.ticksAtCreation = stageClock();
+  s.nanosecondsAtCreation = clockNanoseconds();
 }
 
 World::~World() = default;
@@ -308,16 +332,16 @@ uint32_t World::step() {
   StepProfile& prof = s.profile;
   uint32_t status = kStepOk;
 
-  // Stage timers: one clock read per stage boundary (each read is tens of ns on a VM clock,
-  // a few per cent of a small world's step).
-  Clock::time_point mark = Clock::now();
-  auto lap = [&mark](double& stage) {
-    const Clock::time_point now = Clock::now();
-    stage += std::chrono::duration<double>(now - mark).count();
+  // Stage timers: one clock read per stage boundary (stageClock).
+  WorldState::StageTicks& ticks = s.stageTicks;
+  uint64_t mark = stageClock();
+  auto lap = [&mark](uint64_t& stage) {
+    const uint64_t now = stageClock();
+    stage += now - mark;
     mark = now;
   };
   const bool finiteState = integrateHalf1(s);
-  lap(prof.integrate);
+  lap(ticks.integrate);
   if (!finiteState) {
     // Stop before the broadphase would bin NaN positions; the state stays as computed.
     s.time += s.dt;
@@ -330,31 +354,31 @@ uint32_t World::step() {
   }
 
   updateWallVertices(s);
-  lap(prof.walls);
+  lap(ticks.walls);
 
   if (s.needRebuild || neighborListsExpired(s)) {
     buildNeighborLists(s);
     s.needRebuild = false;
     ++prof.rebuildCount;
   }
-  lap(prof.broadphase);
+  lap(ticks.broadphase);
 
   s.maxStiffnessPerMass = 0.0;
   s.maxOverlapRatio = 0.0;
   s.energy.contactNormalElastic = 0.0;
   s.energy.contactTangentialElastic = 0.0;
   computePairForces(s);
-  lap(prof.pairForces);
+  lap(ticks.pairForces);
 
   applyParticleLoads(s);
   computeBondForces(s);
-  lap(prof.bondForces);
+  lap(ticks.bondForces);
 
   computeWallForces(s);
-  lap(prof.wallForces);
+  lap(ticks.wallForces);
 
   if (!integrateHalf2(s)) status |= kStepNonFinite;
-  lap(prof.integrate);
+  lap(ticks.integrate);
 
   s.time += s.dt;
   ++s.stepCount;
@@ -462,7 +486,24 @@ EnergyTerms World::energy() const {
   return e;
 }
 
-const StepProfile& World::profile() const { return m_state->profile; }
+const StepProfile& World::profile() const {
+  WorldState& s = *m_state;
+  double secondsPerTick = 1e-9;
+#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+  const uint64_t elapsedTicks = stageClock() - s.ticksAtCreation;
+  const double elapsedSeconds = 1e-9 * static_cast<double>(clockNanoseconds() - s.nanosecondsAtCreation);
+  secondsPerTick = elapsedTicks > 0 ? elapsedSeconds / static_cast<double>(elapsedTicks) : 0.0;
+#endif
+  const WorldState::StageTicks& t = s.stageTicks;
+  StepProfile& p = s.profile;
+  p.integrate = secondsPerTick * static_cast<double>(t.integrate);
+  p.walls = secondsPerTick * static_cast<double>(t.walls);
+  p.broadphase = secondsPerTick * static_cast<double>(t.broadphase);
+  p.pairForces = secondsPerTick * static_cast<double>(t.pairForces);
+  p.bondForces = secondsPerTick * static_cast<double>(t.bondForces);
+  p.wallForces = secondsPerTick * static_cast<double>(t.wallForces);
+  return p;
+}
 WorldState& World::stateUnchecked() { return *m_state; }
 const WorldState& World::stateUnchecked() const { return *m_state; }
 

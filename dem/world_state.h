@@ -176,7 +176,15 @@ struct WorldState {
   double maxStiffnessPerMass = 0.0;  ///< max k/m* over contacts this step (1/s^2)
   double maxOverlapRatio = 0.0;      ///< max overlap / smaller radius this step
   EnergyTerms energy;                ///< dissipated / work fields accumulated; stored ones per step
+  /// World::profile's stage times, in ticks of the stage clock (dem/world.cpp: the processor's
+  /// time-stamp counter on x86-64, else nanoseconds), turned into seconds when it is read; the
+  /// counts are kept in `profile` itself.
   StepProfile profile;
+  struct StageTicks {
+    uint64_t integrate = 0, walls = 0, broadphase = 0, pairForces = 0, bondForces = 0, wallForces = 0;
+  } stageTicks;
+  uint64_t ticksAtCreation = 0;      ///< the stage clock at creation
+  int64_t nanosecondsAtCreation = 0; ///< std::chrono::steady_clock at creation (unit: ns)
 };
 
 /// Fills the per-coordinate copies of the masses and inertias (WorldState::coordinateInvMass

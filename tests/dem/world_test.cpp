@@ -1,7 +1,8 @@
 // World: integrator (free fall, order, rigid rotation), validation, step status, history
-// across neighbour-list rebuilds, wall reactions.
+// across neighbour-list rebuilds, the stage timers, wall reactions.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "dem/dem.h"
@@ -230,6 +231,29 @@ TEST(World, TangentialHistorySurvivesNeighbourListRebuilds) {
   EXPECT_GT(rebuildsSmall, 100);
   EXPECT_LT(rebuildsLarge, 10);
   EXPECT_LT((a - b).norm(), 1e-12) << a.transpose() << " vs " << b.transpose();
+}
+
+TEST(World, ProfileSecondsAddUpToTheElapsedTime) {
+  // The stage timers count clock ticks (the time-stamp counter on x86-64) and World::profile
+  // turns them into seconds by the clock's rate over the World's life: the stages of a run
+  // must add up to the steady_clock time of its steps, less the little between the stages.
+  WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.4);
+  addSphereTemplate(def, 0.002);
+  for (int k = 0; k < 200; ++k)
+    def.particles.push_back(ParticleDef{0, Vec3(0.0041 * (k % 10), 0.0041 * (k / 10), 0.002), Quat::Identity(),
+                                        Vec3(0.01 * (k % 3), 0, 0), Vec3::Zero()});
+  World world(def);
+  const auto begin = std::chrono::steady_clock::now();
+  for (int k = 0; k < 2000; ++k) world.step();
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  const StepProfile& p = world.profile();
+  const double stages = p.integrate + p.walls + p.broadphase + p.pairForces + p.bondForces + p.wallForces;
+  EXPECT_EQ(p.stepCount, 2000);
+  EXPECT_GE(p.rebuildCount, 1);
+  EXPECT_GT(p.integrate, 0.0);
+  EXPECT_GT(p.pairForces, 0.0);
+  EXPECT_LE(stages, 1.02 * elapsed + 1e-4) << "stages " << stages << " s, elapsed " << elapsed << " s";
+  EXPECT_GE(stages, 0.5 * elapsed) << "stages " << stages << " s, elapsed " << elapsed << " s";
 }
 
 TEST(World, RestingSphereLoadsTheFloorWithItsWeight) {
