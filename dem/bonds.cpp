@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <map>
 #include <random>
 #include <sstream>
@@ -1126,31 +1127,33 @@ __attribute__((target("avx2"))) inline void storeRows3(__m256d d0, __m256d d1, _
   _mm256_storeu_pd(rowZ, _mm256_permute2f128_pd(xz01, xz23, 0x31));
 }
 
-/// The 3-vector i of the flat array p as (x, y, z, *): with `Masked`, the fourth double is
-/// masked off (0), so that nothing past the array's end is read; else it is the next vector's
-/// x (one plain load: the masked load is the slower).
+/// The 3-vector at p as (x, y, z, *): with `Masked`, the fourth double is masked off (0), so
+/// that nothing past the array's end is read; else it is the next vector's x (one plain load:
+/// the masked load is the slower).
 template <bool Masked>
-__attribute__((target("avx2"))) inline __m256d load3(const double* p, int i) {
-  if constexpr (Masked) return _mm256_maskload_pd(p + 3 * i, _mm256_set_epi64x(0, -1, -1, -1));
-  else return _mm256_loadu_pd(p + 3 * i);
+__attribute__((target("avx2"))) inline __m256d load3(const double* p) {
+  if constexpr (Masked) return _mm256_maskload_pd(p, _mm256_set_epi64x(0, -1, -1, -1));
+  else return _mm256_loadu_pd(p);
 }
 
-/// Rows x, y, z of the four 3-vectors p[b[j]] - p[a[j]] (flat array p).
+/// Rows x, y, z of the four 3-vectors p[b[j]] - p[a[j]] (flat array p; a and b as offsets in
+/// doubles, 3 times the particle index).
 template <bool Masked>
-__attribute__((target("avx2"))) inline void storeDifferenceRows(const double* p, const int* a, const int* b,
-                                                                 double* rowX, double* rowY, double* rowZ) {
-  storeRows3(_mm256_sub_pd(load3<Masked>(p, b[0]), load3<Masked>(p, a[0])),
-             _mm256_sub_pd(load3<Masked>(p, b[1]), load3<Masked>(p, a[1])),
-             _mm256_sub_pd(load3<Masked>(p, b[2]), load3<Masked>(p, a[2])),
-             _mm256_sub_pd(load3<Masked>(p, b[3]), load3<Masked>(p, a[3])), rowX, rowY, rowZ);
+__attribute__((target("avx2"))) inline void storeDifferenceRows(const double* p, const std::ptrdiff_t (&a)[4],
+                                                                 const std::ptrdiff_t (&b)[4], double* rowX,
+                                                                 double* rowY, double* rowZ) {
+  storeRows3(_mm256_sub_pd(load3<Masked>(p + b[0]), load3<Masked>(p + a[0])),
+             _mm256_sub_pd(load3<Masked>(p + b[1]), load3<Masked>(p + a[1])),
+             _mm256_sub_pd(load3<Masked>(p + b[2]), load3<Masked>(p + a[2])),
+             _mm256_sub_pd(load3<Masked>(p + b[3]), load3<Masked>(p + a[3])), rowX, rowY, rowZ);
 }
 
-/// Rows x, y, z of the four 3-vectors p[ends[j]].
+/// Rows x, y, z of the four 3-vectors p[ends[j]] (offsets as above).
 template <bool Masked>
-__attribute__((target("avx2"))) inline void storeVectorRows(const double* p, const int* ends, double* rowX,
-                                                             double* rowY, double* rowZ) {
-  storeRows3(load3<Masked>(p, ends[0]), load3<Masked>(p, ends[1]), load3<Masked>(p, ends[2]),
-             load3<Masked>(p, ends[3]), rowX, rowY, rowZ);
+__attribute__((target("avx2"))) inline void storeVectorRows(const double* p, const std::ptrdiff_t (&ends)[4],
+                                                             double* rowX, double* rowY, double* rowZ) {
+  storeRows3(load3<Masked>(p + ends[0]), load3<Masked>(p + ends[1]), load3<Masked>(p + ends[2]),
+             load3<Masked>(p + ends[3]), rowX, rowY, rowZ);
 }
 
 /// processBondBlock's gather for lanes [0, laneCount), laneCount a multiple of 4: x_B - x_A,
@@ -1163,11 +1166,17 @@ __attribute__((target("avx2"))) void gatherFourLanesAvx2(const double* x, const 
   for (int c = 0; c < laneCount; c += 4) {
     const int* a = endA + c;
     const int* b = endB + c;
-    storeDifferenceRows<Masked>(x, a, b, g.dx + c, g.dy + c, g.dz + c);
+    // The ends' offsets once for the three arrays (the index arithmetic per load was a third
+    // of the gather's instructions).
+    const std::ptrdiff_t offsetA[4] = {3 * std::ptrdiff_t{a[0]}, 3 * std::ptrdiff_t{a[1]}, 3 * std::ptrdiff_t{a[2]},
+                                       3 * std::ptrdiff_t{a[3]}};
+    const std::ptrdiff_t offsetB[4] = {3 * std::ptrdiff_t{b[0]}, 3 * std::ptrdiff_t{b[1]}, 3 * std::ptrdiff_t{b[2]},
+                                       3 * std::ptrdiff_t{b[3]}};
+    storeDifferenceRows<Masked>(x, offsetA, offsetB, g.dx + c, g.dy + c, g.dz + c);
     if (spins) {
-      storeDifferenceRows<Masked>(v, a, b, g.dvx + c, g.dvy + c, g.dvz + c);
-      storeVectorRows<Masked>(w, a, g.wAx + c, g.wAy + c, g.wAz + c);
-      storeVectorRows<Masked>(w, b, g.wBx + c, g.wBy + c, g.wBz + c);
+      storeDifferenceRows<Masked>(v, offsetA, offsetB, g.dvx + c, g.dvy + c, g.dvz + c);
+      storeVectorRows<Masked>(w, offsetA, g.wAx + c, g.wAy + c, g.wAz + c);
+      storeVectorRows<Masked>(w, offsetB, g.wBx + c, g.wBy + c, g.wBz + c);
     }
     if (quats) {
       for (const int* ends : {a, b}) {
