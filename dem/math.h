@@ -17,14 +17,10 @@
 #define AGRIDEM_ALWAYS_INLINE inline
 #endif
 
-/// Compiles a hot function for x86-64-v4 (AVX-512) and x86-64-v3 (AVX2, FMA) besides the
-/// baseline and dispatches at load time to the best one the processor runs (GCC's function
-/// multi-versioning); elsewhere a plain function. On an AVX-512 processor the v4 build of the
-/// bond stage is 1.2x (parallel bond) to 1.5x (Timoshenko beam) the v3 one: 32 vector
-/// registers, far fewer spills (docs/performance.md §6).
-/// AGRIDEM_X86_AVX2: hand-written AVX2 loops (functions with target("avx2"), for the
-/// transposes that the vectoriser does not find) can be built; each runs only where
-/// cpuHasAvx2(), and a plain loop does the work elsewhere.
+/// AGRIDEM_X86_AVX2: x86-64 with GCC or Clang, where hand-written AVX2 loops (functions with
+/// target("avx2"), for the transposes that the vectoriser does not find) can be built, each run
+/// only where cpuHasAvx2() (a plain loop does the work elsewhere), and where the stage timers
+/// read the time-stamp counter (dem/world.cpp).
 #if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
 #define AGRIDEM_X86_AVX2 1
 inline bool cpuHasAvx2() {
@@ -35,6 +31,11 @@ inline bool cpuHasAvx2() {
 #define AGRIDEM_X86_AVX2 0
 #endif
 
+/// Compiles a hot function for x86-64-v4 (AVX-512) and x86-64-v3 (AVX2, FMA) besides the
+/// baseline and dispatches at load time to the best one the processor runs (GCC's function
+/// multi-versioning); elsewhere a plain function. On an AVX-512 processor the v4 build of the
+/// bond stage is 1.2x (parallel bond) to 1.5x (Timoshenko beam) the v3 one: 32 vector
+/// registers, far fewer spills (docs/performance.md §6).
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
 #define AGRIDEM_HOT_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else

@@ -28,7 +28,7 @@ int64_t clockNanoseconds() {
 /// steady_clock: seven reads a step were 2 % of a bonded stalk's step), turned into seconds by
 /// its rate against steady_clock over the World's life; elsewhere steady_clock in ns.
 uint64_t stageClock() {
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if AGRIDEM_X86_AVX2
   return __rdtsc();
 #else
   return static_cast<uint64_t>(clockNanoseconds());
@@ -489,7 +489,7 @@ EnergyTerms World::energy() const {
 const StepProfile& World::profile() const {
   WorldState& s = *m_state;
   double secondsPerTick = 1e-9;
-#if defined(__x86_64__) && (defined(__GNUC__) || defined(__clang__))
+#if AGRIDEM_X86_AVX2
   const uint64_t elapsedTicks = stageClock() - s.ticksAtCreation;
   const double elapsedSeconds = 1e-9 * static_cast<double>(clockNanoseconds() - s.nanosecondsAtCreation);
   secondsPerTick = elapsedTicks > 0 ? elapsedSeconds / static_cast<double>(elapsedTicks) : 0.0;
