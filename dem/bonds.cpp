@@ -708,7 +708,8 @@ void breakBond(WorldState& s, int k, BondBlock& blk, int lane, const BondKernelO
   bt.state[k] = BondState::Broken;
   if (blk.lane[lane] == BondLane::ParallelCentred) --blk.parallelCentredCount;
   if (blk.lane[lane] == BondLane::TimoshenkoCentred) --blk.timoshenkoCentredCount;
-  if (blk.lane[lane] == BondLane::ParallelGeneral || blk.lane[lane] == BondLane::TimoshenkoGeneral) --blk.generalCount;
+  if (blk.lane[lane] == BondLane::ParallelGeneral || blk.lane[lane] == BondLane::TimoshenkoGeneral)
+    --blk.generalCount;
   blk.lane[lane] = BondLane::Inactive;
   --bt.intactCount;
   totals.breakage += out.energy;
@@ -896,9 +897,9 @@ struct BondGather {
 /// 7 multiplies instead of 15, and no part along n to drop (a round-off part along n0 is not
 /// carried over). Then the turn about n by phi = (w_A + w_B)/2 . n dt: cos(phi) v +
 /// sin(phi) n x v, the two from their series to phi^6 (|phi| < 0.01; first omitted terms below
-/// 3e-21). The kernel runs on a hot stage whose multiplies are its bound: without
-/// bond damping (Damped false) the dashpot terms are left out, the increments' stiffnesses are
-/// taken times dt from the block, and the torque on B is the sum's complement.
+/// 3e-21). The kernel runs on a hot stage: without bond damping (Damped false) the dashpot
+/// terms are left out, the increments' stiffnesses are taken times dt from the block, and the
+/// torque on B is the sum's complement.
 template <int Current, bool Damped>
 AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, double dt) {
   // The history copy read (Current) and written (Next), known at compile time: the vectoriser
@@ -983,7 +984,7 @@ AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, d
     setRow3(f, kTorqueOnAX, c, torqueOnA);
     setRow3(f, kTorqueOnBX, c, torqueOnB);
     // Not the magnitudes of the shear force and moments: updateBondLoads takes them from the
-    // history (a fifth fewer stores, on a loop that its stores bound).
+    // history (three stores fewer per bond, 2-3 % of the bond stage).
     f[kAxialForce][c] = N;
     f[kStrainEnergy][c] = energy;
     if constexpr (Damped) g.dampingPower[c] = power;
