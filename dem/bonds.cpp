@@ -183,7 +183,6 @@ void fillBondBlocks(WorldState& s) {
     auto& f = blk.field;
     const std::array<double, 6>& kk = bt.stiffness[k];
     f[kAxialStiffness][c] = kk[0];
-    f[kShearStiffness][c] = kk[1];
     f[kTwistStiffness][c] = kk[3];
     f[kBendStiffness][c] = kk[4];
     f[kBendCoupling][c] = kk[5];
@@ -444,6 +443,7 @@ void createBonds(WorldState& s) {
   }
   bt.intactCount = static_cast<int>(n);
   bt.clumpInverseInertia.assign(s.position.size(), 0.0);
+  bt.endLoadSums.assign(s.position.size(), EndLoadSum{});
   for (size_t i = 0; i < s.position.size(); ++i) {
     if (s.isotropic[i]) continue;
     Eigen::SelfAdjointEigenSolver<Mat3> eig(s.invInertiaBody[i], Eigen::EigenvaluesOnly);
@@ -870,8 +870,8 @@ AGRIDEM_ALWAYS_INLINE V3 smallRotationVector(const Q4& q, double invW, double t2
 
 /// The centred kernels run over groups of this many lanes: a loop of fixed length inside the
 /// loop over the groups, which GCC vectorises with one base address for all the block's rows
-/// (over the lanes as one loop, it kept a pointer per row and spilled them: 9 % of the bond
-/// stage). kBondBlockSize is a multiple of it.
+/// (over the lanes as one loop, it kept a pointer per row and spilled them). kBondBlockSize is
+/// a multiple of it.
 inline constexpr int kLaneGroup = 8;
 static_assert(kBondBlockSize % kLaneGroup == 0);
 
@@ -984,7 +984,7 @@ AGRIDEM_ALWAYS_INLINE void parallelCentredLanes(BondBlock& blk, BondGather& g, d
     setRow3(f, kTorqueOnAX, c, torqueOnA);
     setRow3(f, kTorqueOnBX, c, torqueOnB);
     // Not the magnitudes of the shear force and moments: updateBondLoads takes them from the
-    // history (three stores fewer per bond, 2-3 % of the bond stage).
+    // history (three stores fewer per bond: the bond stage 1.03x, docs/performance.md §6.4).
     f[kAxialForce][c] = N;
     f[kStrainEnergy][c] = energy;
     if constexpr (Damped) g.dampingPower[c] = power;
@@ -1458,8 +1458,6 @@ void computeBondForces(WorldState& s) {
   for (const BondTypeDef& t : s.def.bondTypes) anyDamped = anyDamped || t.dampingCoefficient > 0.0;
   BondTotals totals;
   const int blockCount = static_cast<int>(bt.blocks.size());
-  const size_t particleCount = s.position.size();
-  if (bt.endLoadSums.size() != particleCount) bt.endLoadSums.assign(particleCount, EndLoadSum{});
   for (int i = 0; i < blockCount; ++i) {
     BondBlock& blk = bt.blocks[i];
     if (bt.generalKernelOnly) {
@@ -1471,7 +1469,7 @@ void computeBondForces(WorldState& s) {
   }
 #if AGRIDEM_X86_AVX2
   if (cpuHasAvx2())
-    addEndLoadSums(static_cast<int>(particleCount), bt.endLoadSums.data(), s.force.data()->data(),
+    addEndLoadSums(static_cast<int>(bt.endLoadSums.size()), bt.endLoadSums.data(), s.force.data()->data(),
                    s.torque.data()->data());
 #endif
   bt.historyOffset = kHistoryRows - bt.historyOffset;  // this step's history is now current

@@ -45,8 +45,9 @@ inline constexpr int kBondBlockSize = 64;
 /// Per-bond doubles of a BondBlock (rows of BondBlock::field). Constants copied from the bond
 /// table at creation, the parallel bond's history, and the loads of the last step.
 enum BondField : int {
-  // Constants. Stiffnesses: BondTable::stiffness[0], [1], [3], [4], [5].
-  kAxialStiffness, kShearStiffness, kTwistStiffness, kBendStiffness, kBendCoupling,
+  // Constants. Stiffnesses: BondTable::stiffness[0], [3], [4], [5] (the parallel bond's shear
+  // stiffness enters through kShearStepStiffness and kShearCompliance).
+  kAxialStiffness, kTwistStiffness, kBendStiffness, kBendCoupling,
   kRestLength,        ///< L (unit: m)
   kContactFraction,   ///< r_A / (r_A + r_B)
   kBreakScale0,       ///< BondTable::breakScale, 6 rows
@@ -144,8 +145,9 @@ struct BondTable {
   /// Test hook: every bond through the general kernel (the one for attachment points off the
   /// centre of mass), so that tests can compare it with the centred kernels on the same world.
   bool generalKernelOnly = false;
-  /// Per particle: the loads of the lanes that the vectorised scatter took in this step, added
-  /// to WorldState::force and torque at the end of the bond stage and zeroed there. The
+  /// Per particle (sized at creation): the loads of the lanes that the vectorised scatter took
+  /// in this step, added to WorldState::force and torque at the end of the bond stage and
+  /// zeroed there. The
   /// scatter's bond-by-bond adds to the 3-vectors of WorldState took a quarter of the stage.
   std::vector<EndLoadSum> endLoadSums;
   /// Bond-steps computed by the centred kernels since creation (the rest took the general one).

@@ -24,9 +24,9 @@ int64_t clockNanoseconds() {
 }
 
 /// The stage timers' clock. On x86-64 the time-stamp counter (a constant rate on the
-/// processors of the last fifteen years; about 11 ns a read on the shared VM, against 30 for
-/// steady_clock: seven reads a step were 2 % of a bonded stalk's step), turned into seconds by
-/// its rate against steady_clock over the World's life; elsewhere steady_clock in ns.
+/// processors of the last fifteen years, and cheaper to read than steady_clock on a VM; seven
+/// reads a step), turned into seconds by its rate against steady_clock over the World's life;
+/// elsewhere steady_clock in ns.
 uint64_t stageClock() {
 #if AGRIDEM_X86_AVX2
   return __rdtsc();

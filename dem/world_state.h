@@ -144,7 +144,7 @@ struct WorldState {
   std::vector<int> wallCandWall;
   std::vector<int> wallCandTri;
   /// The spheres with a candidate, ascending: the wall stage visits these only (a stalk on two
-  /// supports has a few dozen of hundreds).
+  /// supports has few of them).
   std::vector<int> wallCandSpheres;
   std::vector<WallContact> wallContacts;      ///< this step's, ordered by sphere
   std::vector<WallContact> wallContactsPrev;  ///< last step's (history source)
