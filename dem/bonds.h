@@ -33,9 +33,9 @@ enum class BondState : uint8_t { Intact, Broken };
 /// How the step computes one bond (BondBlock::lane).
 enum class BondLane : uint8_t {
   Inactive,            ///< broken, or past the last bond of the last block
-  ParallelCentred,     ///< parallel bond, both ends attached at their centres of mass (spheres)
-  TimoshenkoCentred,   ///< Timoshenko beam, both ends attached at their centres of mass
-  ParallelGeneral,     ///< parallel bond through an attachment point off a centre of mass, or local damping
+  ParallelLanes,       ///< parallel bond by the vectorised lane kernel (dem/bond_lanes.h)
+  TimoshenkoLanes,     ///< Timoshenko beam by the vectorised lane kernel
+  ParallelGeneral,     ///< parallel bond by the general kernel only: local damping
   TimoshenkoGeneral,   ///< likewise for the Timoshenko beam
 };
 
@@ -54,8 +54,11 @@ enum BondField : int {
   kDashpotAxial = kBreakScale0 + 6,  ///< BondTable::dashpot, 4 rows: axial, shear, twist, bending
   kFrameAW = kDashpotAxial + 4,      ///< BondTable::localFrameA as w, x, y, z (Timoshenko)
   kFrameBW = kFrameAW + 4,           ///< BondTable::localFrameB as w, x, y, z
+  /// BondTable::localAttachA and localAttachB (unit: m, body frames), 3 rows each; zero at a
+  /// centre of mass (read only in a block with BondBlock::offsetCount > 0)
+  kAttachAX = kFrameBW + 4, kAttachBX = kAttachAX + 3,
   /// ParallelBond: 1/(k_s A), 1/(k_s J), 1/(k_n I) for the strain energy (unit: m/N, 1/(N m))
-  kShearCompliance = kFrameBW + 4, kTwistCompliance, kBendCompliance,
+  kShearCompliance = kAttachBX + 3, kTwistCompliance, kBendCompliance,
   /// ParallelBond: k_s A dt, k_s J dt, k_n I dt, the increments' factors (the time step is
   /// fixed at creation) (unit: N s/m, N m s)
   kShearStepStiffness, kTwistStepStiffness, kBendStepStiffness,
@@ -71,7 +74,7 @@ enum BondField : int {
   kTorqueOnAX = kForceOnBX + 3,       ///< total torque on A about its centre of mass (unit: N m), 3 rows
   kTorqueOnBX = kTorqueOnAX + 3,      ///< on B, 3 rows
   /// BondLoads::axialForce .. strainEnergy, 5 rows; the parallel bond's shear force, torsion and
-  /// bending moment come from its history instead (the centred kernel leaves these rows).
+  /// bending moment come from its history instead (the lane kernel leaves these rows).
   kAxialForce = kTorqueOnBX + 3,
   kShearMagnitude, kTorsion, kBendingMagnitude, kStrainEnergy,
   kBondFieldCount
@@ -79,12 +82,15 @@ enum BondField : int {
 
 /// The step's data of kBondBlockSize consecutive bonds: bond k is lane k % kBondBlockSize of
 /// block k / kBondBlockSize. One array of lanes per field, so that the step's loop over the
-/// lanes of a block vectorises (dem/bonds.cpp).
+/// lanes of a block vectorises (dem/bond_stage.cpp).
 struct BondBlock {
   int laneCount = 0;                    ///< bonds in this block (kBondBlockSize but in the last)
-  int parallelCentredCount = 0;         ///< lanes of kind ParallelCentred
-  int timoshenkoCentredCount = 0;       ///< lanes of kind TimoshenkoCentred
+  int parallelLaneCount = 0;         ///< lanes of kind ParallelLanes
+  int timoshenkoLaneCount = 0;       ///< lanes of kind TimoshenkoLanes
   int generalCount = 0;                 ///< lanes of kind ParallelGeneral or TimoshenkoGeneral
+  /// Lanes with an end attached off its particle's centre of mass (a bond of a clump): the
+  /// stage then turns the attachment points into the world frame for the lane kernels.
+  int offsetCount = 0;
   /// Largest particle index of the block's ends: the gather reads four doubles from a 3-vector
   /// where it is not the last particle (the fourth, the next particle's, is dropped).
   int maxParticle = 0;
@@ -92,9 +98,13 @@ struct BondBlock {
   int particleA[kBondBlockSize] = {};
   int particleB[kBondBlockSize] = {};
   double field[kBondFieldCount][kBondBlockSize] = {};
+  /// The step's lanes that the lane kernels kept (1) or hand to the general kernel (0), and
+  /// their dashpot dissipation (unit: J): from the first part of the stage to the second.
+  double keep[kBondBlockSize] = {};
+  double dampingPower[kBondBlockSize] = {};
 };
 
-/// Sum of the centred bonds' loads on one particle in the step (BondTable::endLoadSums):
+/// Sum of the lane kernels' loads on one particle in the step (BondTable::endLoadSums):
 /// padded to four doubles a vector, so that each bond adds to it by whole vector loads and
 /// stores.
 struct alignas(32) EndLoadSum {
@@ -143,15 +153,15 @@ struct BondTable {
   /// step's history), then swaps.
   int historyOffset = 0;
   /// Test hook: every bond through the general kernel (the one for attachment points off the
-  /// centre of mass), so that tests can compare it with the centred kernels on the same world.
+  /// centre of mass), so that tests can compare it with the lane kernels on the same world.
   bool generalKernelOnly = false;
   /// Per particle (sized at creation): the loads of the lanes that the vectorised scatter took
   /// in this step, added to WorldState::force and torque at the end of the bond stage and
   /// zeroed there. The
   /// scatter's bond-by-bond adds to the 3-vectors of WorldState took a quarter of the stage.
   std::vector<EndLoadSum> endLoadSums;
-  /// Bond-steps computed by the centred kernels since creation (the rest took the general one).
-  int64_t centredBondSteps = 0;
+  /// Bond-steps computed by the lane kernels since creation (the rest took the general one).
+  int64_t laneBondSteps = 0;
   // Output of the last step:
   /// Loads per bond (World::bondLoads), filled from the blocks when asked: valid when
   /// loadsCurrent, else stale.

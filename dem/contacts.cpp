@@ -1,9 +1,21 @@
 // Narrowphase and forces of sphere-sphere contacts, over the half neighbour list. Each
 // candidate pair keeps its tangential displacement in pairShear (reset to zero when the
-// spheres are apart). Forces and torques go straight to the two owner particles.
+// spheres are apart).
+//
+// Two ways to the particles' loads, with the same operations in the same order on every
+// particle, so that they give the same bits (docs/dem.md, "Threads"):
+//  * one thread: each contact's force and torques are added straight to its two owners, in
+//    pair order;
+//  * several: the rows of the list run on the threads and each contact's loads are kept in
+//    its pair's slot (WorldState::pairLoad*), then each particle sums its own contacts, on the
+//    threads, in pair order: first those where it is the second sphere (rows before its own),
+//    then its own rows.
+// The energy sums are taken per chunk of kPairChunkSpheres rows and added in chunk order, in
+// both ways.
 #include <algorithm>
 #include <cmath>
 
+#include "dem/parallel.h"
 #include "dem/validate.h"
 #include "dem/world_state.h"
 
@@ -26,19 +38,33 @@ struct PairTotals {
   double normalDamping = 0.0, tangentialDamping = 0.0, friction = 0.0, rolling = 0.0;
 };
 
+/// v as the compiler must have it in memory: a product passed through here is not fused with
+/// the add that takes it (FMA contraction, which GCC does by default), so that the one-thread
+/// way rounds it as the deferred way does, which stores it first. Costs a store and a load.
+AGRIDEM_ALWAYS_INLINE Vec3 materialised(Vec3 v) {
+  asm("" : "+m"(v));
+  return v;
+}
+
 /// Rolling friction of one contact on both bodies (EDEM type A: each from its own angular
-/// velocity), then this contact's energy terms and checks into the totals.
+/// velocity), then this contact's energy terms and checks into the totals. `rolling`: where
+/// the deferred way keeps the two torques (null: added to the particles).
 AGRIDEM_ALWAYS_INLINE void finishContact(WorldState& s, const MaterialPairParams& p, const HertzMindlinResult& r,
                                          int oi, int oj, double armLengthI, double armLengthJ, double overlap,
-                                         double minRadius, PairTotals& t) {
+                                         double minRadius, PairTotals& t, Vec3* rollingOnI, Vec3* rollingOnJ) {
   if (p.rollingFriction > 0.0) {
     const Vec3& wi = s.angularVelocity[oi];
     const Vec3& wj = s.angularVelocity[oj];
     const double fn = r.elasticNormalForce;
     const Vec3 tauI = rollingFrictionTorque(p.rollingFriction, fn, armLengthI, wi, maxRollingTorque(s, oi, wi.norm()));
     const Vec3 tauJ = rollingFrictionTorque(p.rollingFriction, fn, armLengthJ, wj, maxRollingTorque(s, oj, wj.norm()));
-    s.torque[oi] += tauI;
-    s.torque[oj] += tauJ;
+    if (rollingOnI) {
+      *rollingOnI = tauI;
+      *rollingOnJ = tauJ;
+    } else {
+      s.torque[oi] += materialised(tauI);
+      s.torque[oj] += materialised(tauJ);
+    }
     t.rolling -= (tauI.dot(wi) + tauJ.dot(wj)) * s.dt;
   }
   t.normalElastic += r.normalElasticEnergy;
@@ -49,6 +75,26 @@ AGRIDEM_ALWAYS_INLINE void finishContact(WorldState& s, const MaterialPairParams
   // Time-step and overlap checks without a division per contact.
   t.maxStiffness = std::max(t.maxStiffness, r.normalStiffness * (s.invMass[oi] + s.invMass[oj]));
   if (overlap > kMaxOverlapRatio * minRadius) t.maxOverlapRatio = std::max(t.maxOverlapRatio, overlap / minRadius);
+}
+
+/// A contact's loads on its two owners: added to them (one thread), or kept in the pair's
+/// slot (several) as the terms the gather adds: +F and the torque on j to particle j, -F and the
+/// torque on i to particle i (x - y and x + (-y) are the same double).
+template <bool Deferred>
+AGRIDEM_ALWAYS_INLINE void applyContactLoads(WorldState& s, int k, int oi, int oj, const Vec3& forceOnJ,
+                                             const Vec3& torqueOnI, const Vec3& torqueOnJ) {
+  if constexpr (Deferred) {
+    s.pairLoadForceOnJ[k] = forceOnJ;
+    s.pairLoadTorqueOnI[k] = torqueOnI;
+    s.pairLoadTorqueOnJ[k] = torqueOnJ;
+    s.pairTouching[k] = 1;
+  } else {
+    const Vec3 force = materialised(forceOnJ);
+    s.force[oj] += force;
+    s.force[oi] -= force;
+    s.torque[oj] += materialised(torqueOnJ);
+    s.torque[oi] += materialised(torqueOnI);
+  }
 }
 
 /// Contacts found but not yet computed, for the single-sphere loop: the square roots of a
@@ -73,7 +119,8 @@ struct ContactBatch {
 /// x86-64-v4, x86-64-v3 and the baseline (AGRIDEM_HOT_CLONES), and picked at load time for the
 /// processor: the batch's square roots then run four or eight at a time (15 % of the packed
 /// benchmark).
-AGRIDEM_HOT_CLONES void processSingleSphereBatch(WorldState& s, ContactBatch& b, PairTotals& t) {
+template <bool Deferred>
+AGRIDEM_ALWAYS_INLINE void singleSphereBatch(WorldState& s, ContactBatch& b, PairTotals& t) {
   for (int c = 0; c < b.count; ++c) {
     b.dist[c] = std::sqrt(b.dist2[c]);
     b.sqrtRd[c] = std::sqrt(b.effRadius[c] * (b.touch[c] - b.dist[c]));
@@ -91,8 +138,6 @@ AGRIDEM_HOT_CLONES void processSingleSphereBatch(WorldState& s, ContactBatch& b,
   const Vec3* velocity = s.velocity.data();
   const Vec3* angularVelocity = s.angularVelocity.data();
   Vec3* pairShear = s.pairShear.data();
-  Vec3* force = s.force.data();
-  Vec3* torque = s.torque.data();
   HertzMindlinResult r;
   for (int c = 0; c < b.count; ++c) {
     const int k = b.pair[c], i = b.first[c], j = pairOther[k];
@@ -113,26 +158,32 @@ AGRIDEM_HOT_CLONES void processSingleSphereBatch(WorldState& s, ContactBatch& b,
     // Equal and opposite forces at the contact point; torque arm x F = -a (n x F_t).
     const Vec3 forceOnJ = r.normalForce * n + r.tangentialForce;
     const Vec3 nCrossF = n.cross(r.tangentialForce);
-    force[j] += forceOnJ;
-    force[i] -= forceOnJ;
-    torque[j] -= armLengthJ * nCrossF;
-    torque[i] -= armLengthI * nCrossF;
-    finishContact(s, p, r, i, j, armLengthI, armLengthJ, overlap, std::min(ri, rj), t);
+    applyContactLoads<Deferred>(s, k, i, j, forceOnJ, -(armLengthI * nCrossF), -(armLengthJ * nCrossF));
+    finishContact(s, p, r, i, j, armLengthI, armLengthJ, overlap, std::min(ri, rj), t,
+                  Deferred ? &s.pairLoadRollingOnI[k] : nullptr, Deferred ? &s.pairLoadRollingOnJ[k] : nullptr);
   }
   t.contactCount += b.count;
   b.count = 0;
 }
 
-/// The pair loop when every particle is one sphere: narrowphase into batches.
-void singleSpherePairLoop(WorldState& s, PairTotals& t) {
-  const int sphereCount = static_cast<int>(s.spherePos.size());
+AGRIDEM_HOT_CLONES void processSingleSphereBatch(WorldState& s, ContactBatch& b, PairTotals& t) {
+  singleSphereBatch<false>(s, b, t);
+}
+AGRIDEM_HOT_CLONES void processSingleSphereBatchDeferred(WorldState& s, ContactBatch& b, PairTotals& t) {
+  singleSphereBatch<true>(s, b, t);
+}
+
+/// The pair loop over the rows [rowBegin, rowEnd) when every particle is one sphere:
+/// narrowphase into batches.
+template <bool Deferred>
+void singleSpherePairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
   const Vec3* spherePos = s.spherePos.data();
   const double* radius = s.radius.data();
   const int* pairStart = s.pairStart.data();
   const int* pairOther = s.pairOther.data();
   Vec3* pairShear = s.pairShear.data();
   ContactBatch batch;
-  for (int i = 0; i < sphereCount; ++i) {
+  for (int i = rowBegin; i < rowEnd; ++i) {
     const int kEnd = pairStart[i + 1];
     if (pairStart[i] == kEnd) continue;
     const Vec3 pi = spherePos[i];
@@ -146,6 +197,7 @@ void singleSpherePairLoop(WorldState& s, PairTotals& t) {
         // Apart: the tangential spring is released (written only when it holds something).
         Vec3& shear = pairShear[k];
         if (shear.x() != 0.0 || shear.y() != 0.0 || shear.z() != 0.0) shear.setZero();
+        if constexpr (Deferred) s.pairTouching[k] = 0;
         continue;
       }
       const int c = batch.count++;
@@ -155,19 +207,24 @@ void singleSpherePairLoop(WorldState& s, PairTotals& t) {
       batch.touch[c] = touch;
       batch.effRadius[c] = s.pairEffRadius[k];
       batch.twoEffYoungsEffMass[c] = 2.0 * s.pairParams[materialRow + s.sphereMaterial[j]].effectiveYoungs * s.pairEffMass[k];
-      if (batch.count == ContactBatch::kCapacity) processSingleSphereBatch(s, batch, t);
+      if (batch.count == ContactBatch::kCapacity) {
+        if constexpr (Deferred) processSingleSphereBatchDeferred(s, batch, t);
+        else processSingleSphereBatch(s, batch, t);
+      }
     }
   }
-  processSingleSphereBatch(s, batch, t);
+  if constexpr (Deferred) processSingleSphereBatchDeferred(s, batch, t);
+  else processSingleSphereBatch(s, batch, t);
 }
 
-/// The pair loop in general (clumps): owners looked up, lever arms from their centres of mass.
-void generalPairLoop(WorldState& s, PairTotals& t) {
-  const int sphereCount = static_cast<int>(s.spherePos.size());
+/// The pair loop in general (clumps) over the rows [rowBegin, rowEnd): owners looked up, lever
+/// arms from their centres of mass.
+template <bool Deferred>
+void generalPairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
   const double dt = s.dt;
   const bool allowAttractive = s.def.allowAttractiveNormalForce;
   HertzMindlinResult r;
-  for (int i = 0; i < sphereCount; ++i) {
+  for (int i = rowBegin; i < rowEnd; ++i) {
     const Vec3 pi = s.spherePos[i];
     const double ri = s.radius[i];
     const int oi = s.owner[i];
@@ -179,6 +236,7 @@ void generalPairLoop(WorldState& s, PairTotals& t) {
       const double dist2 = d.squaredNorm();
       if (dist2 >= touch * touch) {
         s.pairShear[k].setZero();  // apart: the tangential spring is released
+        if constexpr (Deferred) s.pairTouching[k] = 0;
         continue;
       }
       ++t.contactCount;
@@ -199,25 +257,115 @@ void generalPairLoop(WorldState& s, PairTotals& t) {
                    s.pairShear[k], dt, allowAttractive, r);
       // Equal and opposite forces at the contact point.
       const Vec3 forceOnJ = r.normalForce * n + r.tangentialForce;
-      s.force[oj] += forceOnJ;
-      s.force[oi] -= forceOnJ;
-      s.torque[oj] += armJ.cross(forceOnJ);
-      s.torque[oi] -= armI.cross(forceOnJ);
-      finishContact(s, p, r, oi, oj, armI.norm(), armJ.norm(), overlap, std::min(ri, rj), t);
+      applyContactLoads<Deferred>(s, k, oi, oj, forceOnJ, -armI.cross(forceOnJ), armJ.cross(forceOnJ));
+      finishContact(s, p, r, oi, oj, armI.norm(), armJ.norm(), overlap, std::min(ri, rj), t,
+                    Deferred ? &s.pairLoadRollingOnI[k] : nullptr, Deferred ? &s.pairLoadRollingOnJ[k] : nullptr);
     }
+  }
+}
+
+template <bool Deferred>
+void pairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
+  if (s.allSingleSpheres) singleSpherePairRows<Deferred>(s, rowBegin, rowEnd, t);
+  else generalPairRows<Deferred>(s, rowBegin, rowEnd, t);
+}
+
+/// The pairs where a sphere of the particle is the second one, per particle in pair order
+/// (CSR: pairIncomingStart, pairIncoming), for the gather of the deferred way.
+void buildIncomingPairs(WorldState& s) {
+  const int particleCount = static_cast<int>(s.position.size());
+  const int pairCount = static_cast<int>(s.pairOther.size());
+  s.pairIncomingStart.assign(static_cast<size_t>(particleCount) + 1, 0);
+  for (int k = 0; k < pairCount; ++k) ++s.pairIncomingStart[s.owner[s.pairOther[k]] + 1];
+  for (int p = 0; p < particleCount; ++p) s.pairIncomingStart[p + 1] += s.pairIncomingStart[p];
+  s.pairIncoming.resize(static_cast<size_t>(pairCount));
+  std::vector<int> cursor(s.pairIncomingStart.begin(), s.pairIncomingStart.end() - 1);
+  for (int k = 0; k < pairCount; ++k) s.pairIncoming[cursor[s.owner[s.pairOther[k]]]++] = k;
+}
+
+/// The deferred way's gather: particles [begin, end) add their contacts' loads, in pair
+/// order (the one-thread way's order: a particle's incoming pairs have smaller pair indices
+/// than its own rows).
+void gatherPairLoads(WorldState& s, int begin, int end, bool rolling) {
+  for (int p = begin; p < end; ++p) {
+    Vec3 force = s.force[p], torque = s.torque[p];
+    for (int m = s.pairIncomingStart[p]; m < s.pairIncomingStart[p + 1]; ++m) {
+      const int k = s.pairIncoming[m];
+      if (!s.pairTouching[k]) continue;
+      force += s.pairLoadForceOnJ[k];
+      torque += s.pairLoadTorqueOnJ[k];
+      if (rolling) torque += s.pairLoadRollingOnJ[k];
+    }
+    const int kEnd = s.pairStart[s.firstSphere[p + 1]];
+    for (int k = s.pairStart[s.firstSphere[p]]; k < kEnd; ++k) {
+      if (!s.pairTouching[k]) continue;
+      force -= s.pairLoadForceOnJ[k];
+      torque += s.pairLoadTorqueOnI[k];
+      if (rolling) torque += s.pairLoadRollingOnI[k];
+    }
+    s.force[p] = force;
+    s.torque[p] = torque;
   }
 }
 
 }  // namespace
 
 void computePairForces(WorldState& s) {
+  const int sphereCount = static_cast<int>(s.spherePos.size());
+  const int chunkCount = (sphereCount + kPairChunkSpheres - 1) / kPairChunkSpheres;
+  std::vector<PairTotals> chunkTotals(static_cast<size_t>(chunkCount));
+  auto rowsOf = [&](int chunk, int* begin, int* end) {
+    *begin = chunk * kPairChunkSpheres;
+    *end = std::min(sphereCount, *begin + kPairChunkSpheres);
+  };
+  if (s.threadCount <= 1) {
+    for (int c = 0; c < chunkCount; ++c) {
+      int begin = 0, end = 0;
+      rowsOf(c, &begin, &end);
+      pairRows<false>(s, begin, end, chunkTotals[c]);
+    }
+  } else {
+    const size_t pairCount = s.pairOther.size();
+    s.pairTouching.resize(pairCount);
+    s.pairLoadForceOnJ.resize(pairCount);
+    s.pairLoadTorqueOnI.resize(pairCount);
+    s.pairLoadTorqueOnJ.resize(pairCount);
+    bool rolling = false;
+    for (const MaterialPairParams& p : s.pairParams) rolling = rolling || p.rollingFriction > 0.0;
+    if (rolling) {
+      s.pairLoadRollingOnI.resize(pairCount);
+      s.pairLoadRollingOnJ.resize(pairCount);
+    }
+    if (s.pairIncomingVersion != s.pairListVersion) {
+      buildIncomingPairs(s);
+      s.pairIncomingVersion = s.pairListVersion;
+    }
+    forEachChunk(chunkCount, s.threadCount, [&](int c) {
+      int begin = 0, end = 0;
+      rowsOf(c, &begin, &end);
+      pairRows<true>(s, begin, end, chunkTotals[c]);
+    });
+    const int particleCount = static_cast<int>(s.position.size());
+    const int parts = std::max(1, std::min(s.threadCount, particleCount / kParticlesPerThreadPart));
+    forEachChunk(parts, s.threadCount, [&](int part) {
+      int begin = 0, end = 0;
+      splitRange(particleCount, parts, part, 1, &begin, &end);
+      gatherPairLoads(s, begin, end, rolling);
+    });
+  }
   PairTotals t;
   t.maxStiffness = s.maxStiffnessPerMass;
   t.maxOverlapRatio = s.maxOverlapRatio;
-  if (s.allSingleSpheres) {
-    singleSpherePairLoop(s, t);
-  } else {
-    generalPairLoop(s, t);
+  for (const PairTotals& c : chunkTotals) {
+    t.contactCount += c.contactCount;
+    t.maxStiffness = std::max(t.maxStiffness, c.maxStiffness);
+    t.maxOverlapRatio = std::max(t.maxOverlapRatio, c.maxOverlapRatio);
+    t.normalElastic += c.normalElastic;
+    t.tangentialElastic += c.tangentialElastic;
+    t.normalDamping += c.normalDamping;
+    t.tangentialDamping += c.tangentialDamping;
+    t.friction += c.friction;
+    t.rolling += c.rolling;
   }
   s.pairContactCount = t.contactCount;
   s.maxStiffnessPerMass = t.maxStiffness;

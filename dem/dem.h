@@ -7,7 +7,7 @@
 //   updateWalls     world triangle vertices from each wall's pose
 //   broadphase      rebuild the cell grid and pair lists if anything moved more than the skin allows
 //   pairForces      sphere-sphere Hertz-Mindlin with tangential history and rolling friction
-//   bondForces      external loads; bond forces and moments, break test (dem/bonds.cpp)
+//   bondForces      external loads; bond forces and moments, break test (dem/bond_stage.cpp)
 //   wallForces      sphere-triangle contacts, one per touched feature, reactions summed per wall
 //   integrateHalf2  v += F/m dt/2, L += tau dt/2
 #pragma once
@@ -46,6 +46,11 @@ class World {
   /// Advances one time step of timeStep(). Returns StepStatus flags (kStepOk when fine);
   /// on trouble the state is kept as it was computed and statusMessage() explains.
   uint32_t step();
+  /// Threads the step runs its stages on (1 by default; clamped to 1..256). The results are
+  /// bit-identical for every count: the work is split into chunks that do not depend on it
+  /// and summed in chunk order (docs/dem.md, "Threads").
+  void setThreadCount(int threads);
+  int threadCount() const;
   /// Human-readable explanation of the flags returned by the last step().
   std::string statusMessage() const;
 
@@ -91,7 +96,7 @@ class World {
   /// Work done by this wall on the particles since creation (unit: J).
   double wallWork(WallId wall) const;
 
-  // ---- bonds (model.md §5; dem/bonds.cpp) ----
+  // ---- bonds (model.md §5; dem/bonds.h) ----
   int bondCount() const;                ///< bonds created, intact or broken
   int intactBondCount() const;          ///< bonds not broken
   /// Fixed data of bond `bondIndex` (0..bondCount()-1) and whether it is intact.

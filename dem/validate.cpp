@@ -200,7 +200,7 @@ std::vector<std::string> validateWorldDef(const WorldDef& def) {
   Problems problems;
   checkFields(def, problems);
   if (problems.empty()) {
-    for (const std::string& line : checkBondDefs(def)) problems.addLine(line);  // dem/bonds.cpp
+    for (const std::string& line : checkBondDefs(def)) problems.addLine(line);  // dem/bond_create.cpp
   }
   if (!problems.empty()) throw DefinitionError(problems.joined());
 

@@ -24,6 +24,7 @@
 #include <limits>
 
 #include "dem/validate.h"
+#include "dem/parallel.h"
 #include "dem/world_state.h"
 
 namespace dem {
@@ -185,23 +186,36 @@ void updateWallVertices(WorldState& s) {
   }
 }
 
-AGRIDEM_HOT_CLONES void computeWallForces(WorldState& s) {
+namespace {
+
+/// The wall contacts of the candidate spheres wallCandSpheres[begin, end) (whole particles:
+/// the chunk adds to its particles' loads alone) into `out`: contacts in sphere order, the
+/// walls' wrench and work partial sums, energy terms and extremes.
+AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, WallChunk& out) {
   const int materialCount = s.materialCount;
   const double dt = s.dt;
   const bool allowAttractive = s.def.allowAttractiveNormalForce;
-  for (WallState& w : s.walls) w.wrench = WallWrench{};
-  s.wallContactsPrev.swap(s.wallContacts);
-  s.wallContacts.clear();
-  size_t prevCursor = 0;
-  std::vector<FeatureHit>& hits = s.scratchHits;
-  std::vector<uint8_t>& prevUsed = s.scratchPrevUsed;
-  prevUsed.assign(s.wallContactsPrev.size(), 0);
+  out.contacts.clear();
+  out.wrench.assign(s.walls.size(), WallWrench{});
+  out.work.assign(s.walls.size(), 0.0);
+  out.normalElastic = out.tangentialElastic = out.normalDamping = out.tangentialDamping = 0.0;
+  out.friction = out.rolling = out.wallWork = 0.0;
+  out.maxStiffness = out.maxOverlapRatio = 0.0;
+  std::vector<FeatureHit>& hits = out.hits;
+  std::vector<uint8_t>& prevUsed = s.scratchPrevUsed;  // entries of this chunk's spheres only
   double normalElastic = 0.0, tangentialElastic = 0.0;
   double normalDamping = 0.0, tangentialDamping = 0.0, friction = 0.0, rolling = 0.0, wallWork = 0.0;
-  double maxStiffness = s.maxStiffnessPerMass, maxOverlapRatio = s.maxOverlapRatio;
+  double maxStiffness = 0.0, maxOverlapRatio = 0.0;
   HertzMindlinResult r;
+  if (begin >= end) return;
+  // Last step's contacts from the chunk's first sphere on (ordered by sphere).
+  size_t prevCursor = static_cast<size_t>(
+      std::lower_bound(s.wallContactsPrev.begin(), s.wallContactsPrev.end(), s.wallCandSpheres[begin],
+                       [](const WallContact& c, int sphere) { return c.sphere < sphere; }) -
+      s.wallContactsPrev.begin());
 
-  for (const int i : s.wallCandSpheres) {
+  for (int m = begin; m < end; ++m) {
+    const int i = s.wallCandSpheres[m];
     const int kBegin = s.wallCandStart[i], kEnd = s.wallCandStart[i + 1];
     const Vec3 p = s.spherePos[i];
     const double radius = s.radius[i];
@@ -232,7 +246,7 @@ AGRIDEM_HOT_CLONES void computeWallForces(WorldState& s) {
     const int o = s.owner[i];
     for (const FeatureHit& hit : hits) {
       if (!hit.kept) continue;
-      WallState& wall = s.walls[hit.wall];
+      const WallState& wall = s.walls[hit.wall];
       const double dist = std::sqrt(hit.distance2);
       Vec3 n;
       if (dist > 1e-12 * radius) {
@@ -281,12 +295,13 @@ AGRIDEM_HOT_CLONES void computeWallForces(WorldState& s) {
       s.torque[o] += arm.cross(forceOnSphere);
 
       // Reaction on the wall, its torque about the wall frame origin, and the power.
-      wall.wrench.force -= forceOnSphere;
-      wall.wrench.torque -= (point - wall.pose.position).cross(forceOnSphere);
+      WallWrench& wrench = out.wrench[hit.wall];
+      wrench.force -= forceOnSphere;
+      wrench.torque -= (point - wall.pose.position).cross(forceOnSphere);
       const double powerOnWall = -forceOnSphere.dot(wallPointVelocity);
-      wall.wrench.power += powerOnWall;
-      ++wall.wrench.contactCount;
-      wall.work -= powerOnWall * dt;
+      wrench.power += powerOnWall;
+      ++wrench.contactCount;
+      out.work[hit.wall] -= powerOnWall * dt;
       wallWork -= powerOnWall * dt;
 
       // Rolling friction acts on the particle; on the wall only if asked (EDEM leaves it out).
@@ -297,9 +312,9 @@ AGRIDEM_HOT_CLONES void computeWallForces(WorldState& s) {
                                                maxRollingTorque(s, o, relW.norm()));
         s.torque[o] += tau;
         if (s.def.applyRollingTorqueToWalls) {
-          wall.wrench.torque -= tau;
-          wall.wrench.power -= tau.dot(wall.angularVelocity);
-          wall.work += tau.dot(wall.angularVelocity) * dt;
+          wrench.torque -= tau;
+          wrench.power -= tau.dot(wall.angularVelocity);
+          out.work[hit.wall] += tau.dot(wall.angularVelocity) * dt;
           wallWork += tau.dot(wall.angularVelocity) * dt;
         }
         rolling -= tau.dot(relW) * dt;
@@ -312,19 +327,70 @@ AGRIDEM_HOT_CLONES void computeWallForces(WorldState& s) {
       friction += r.frictionLoss;
       maxStiffness = std::max(maxStiffness, r.normalStiffness * s.invMass[o]);
       if (contact.overlap > kMaxOverlapRatio * radius) maxOverlapRatio = std::max(maxOverlapRatio, contact.overlap / radius);
-      s.wallContacts.push_back(contact);
+      out.contacts.push_back(contact);
     }
+  }
+  out.normalElastic = normalElastic;
+  out.tangentialElastic = tangentialElastic;
+  out.normalDamping = normalDamping;
+  out.tangentialDamping = tangentialDamping;
+  out.friction = friction;
+  out.rolling = rolling;
+  out.wallWork = wallWork;
+  out.maxStiffness = maxStiffness;
+  out.maxOverlapRatio = maxOverlapRatio;
+}
+
+}  // namespace
+
+void computeWallForces(WorldState& s) {
+  for (WallState& w : s.walls) w.wrench = WallWrench{};
+  s.wallContactsPrev.swap(s.wallContacts);
+  s.wallContacts.clear();
+  s.scratchPrevUsed.assign(s.wallContactsPrev.size(), 0);
+  // Chunks of about kWallChunkSpheres candidate spheres, each boundary moved on to the next
+  // particle's first sphere (a clump's spheres in one chunk): fixed for the step whatever the
+  // thread count.
+  const int candidateCount = static_cast<int>(s.wallCandSpheres.size());
+  std::vector<int>& bounds = s.wallChunkBounds;
+  bounds.clear();
+  bounds.push_back(0);
+  for (int m = kWallChunkSpheres; m < candidateCount; m += kWallChunkSpheres) {
+    int b = std::max(m, bounds.back());
+    while (b < candidateCount && s.owner[s.wallCandSpheres[b]] == s.owner[s.wallCandSpheres[b - 1]]) ++b;
+    if (b < candidateCount && b > bounds.back()) bounds.push_back(b);
+  }
+  bounds.push_back(candidateCount);
+  const int chunkCount = static_cast<int>(bounds.size()) - 1;
+  if (static_cast<int>(s.wallChunks.size()) < chunkCount) s.wallChunks.resize(static_cast<size_t>(chunkCount));
+  forEachChunk(chunkCount, s.threadCount,
+               [&](int c) { wallContactsOfChunk(s, bounds[c], bounds[c + 1], s.wallChunks[c]); });
+  // The chunks' sums in chunk order.
+  double maxStiffness = s.maxStiffnessPerMass, maxOverlapRatio = s.maxOverlapRatio;
+  for (int c = 0; c < chunkCount; ++c) {
+    const WallChunk& out = s.wallChunks[c];
+    s.wallContacts.insert(s.wallContacts.end(), out.contacts.begin(), out.contacts.end());
+    for (size_t w = 0; w < s.walls.size(); ++w) {
+      WallWrench& total = s.walls[w].wrench;
+      total.force += out.wrench[w].force;
+      total.torque += out.wrench[w].torque;
+      total.power += out.wrench[w].power;
+      total.contactCount += out.wrench[w].contactCount;
+      s.walls[w].work += out.work[w];
+    }
+    s.energy.contactNormalElastic += out.normalElastic;
+    s.energy.contactTangentialElastic += out.tangentialElastic;
+    s.energy.dissipatedNormalDamping += out.normalDamping;
+    s.energy.dissipatedTangentialDamping += out.tangentialDamping;
+    s.energy.dissipatedFriction += out.friction;
+    s.energy.dissipatedRollingFriction += out.rolling;
+    s.energy.workByWalls += out.wallWork;
+    maxStiffness = std::max(maxStiffness, out.maxStiffness);
+    maxOverlapRatio = std::max(maxOverlapRatio, out.maxOverlapRatio);
   }
   s.wallContactCount = static_cast<int>(s.wallContacts.size());
   s.maxStiffnessPerMass = maxStiffness;
   s.maxOverlapRatio = maxOverlapRatio;
-  s.energy.contactNormalElastic += normalElastic;
-  s.energy.contactTangentialElastic += tangentialElastic;
-  s.energy.dissipatedNormalDamping += normalDamping;
-  s.energy.dissipatedTangentialDamping += tangentialDamping;
-  s.energy.dissipatedFriction += friction;
-  s.energy.dissipatedRollingFriction += rolling;
-  s.energy.workByWalls += wallWork;
 }
 
 }  // namespace dem

@@ -9,6 +9,7 @@
 #endif
 
 #include "dem/dem.h"
+#include "dem/parallel.h"
 #include "dem/templates.h"
 #include "dem/validate.h"
 #include "dem/world_state.h"
@@ -35,13 +36,6 @@ uint64_t stageClock() {
 #endif
 }
 
-/// Inverse world-frame inertia of body i applied to v: R I_body^-1 R^T v.
-Vec3 applyInverseInertia(const WorldState& s, int i, const Vec3& v) {
-  if (s.isotropic[i]) return s.invInertiaIso[i] * v;
-  const Mat3 r = s.orientation[i].toRotationMatrix();
-  return r * (s.invInertiaBody[i] * (r.transpose() * v));
-}
-
 /// 1 if v is NaN or infinite (exponent bits all ones), else 0: OR-ed over a loop, an integer
 /// test that keeps it vectorised (a floating-point sum or max would not).
 AGRIDEM_ALWAYS_INLINE uint64_t nonFiniteBit(double v) {
@@ -53,14 +47,17 @@ AGRIDEM_ALWAYS_INLINE uint64_t nonFiniteBit(double v) {
 // doubles, Quat four (x, y, z, w), so coordinate a of particle i is at 3 i + a. Restrict
 // parameters: the arrays do not alias, which the vectoriser must be told.
 
-/// First half step of the translation and the spin (integrateHalf1's isotropic branch);
-/// returns 1 if a position or angular velocity is not finite.
-AGRIDEM_HOT_CLONES uint64_t sphereHalf1(int coordinateCount, double dt, double* __restrict position,
-                                        double* __restrict velocity, double* __restrict angularMomentum,
-                                        double* __restrict angularVelocity, double* __restrict force,
-                                        double* __restrict torque, double* __restrict spherePos,
-                                        const double* __restrict invMass, const double* __restrict invInertia,
-                                        const double* __restrict weight) {
+/// First half step of the translation and the spin over the coordinates (integrateHalf1's
+/// isotropic branch); with WriteSpheres (sphere index = particle index) the sphere centres too.
+/// Returns 1 if a position or angular velocity is not finite. In a world with clumps the
+/// clumps' coordinates run here as well, with 1/I = 0 (their spin is integrateClumpsHalf1's).
+template <bool WriteSpheres>
+AGRIDEM_ALWAYS_INLINE uint64_t coordinateHalf1(int coordinateCount, double dt, double* __restrict position,
+                                               double* __restrict velocity, double* __restrict angularMomentum,
+                                               double* __restrict angularVelocity, double* __restrict force,
+                                               double* __restrict torque, double* __restrict spherePos,
+                                               const double* __restrict invMass, const double* __restrict invInertia,
+                                               const double* __restrict weight) {
   const double halfDt = 0.5 * dt;
   uint64_t nonFinite = 0;
   for (int k = 0; k < coordinateCount; ++k) {
@@ -68,7 +65,7 @@ AGRIDEM_HOT_CLONES uint64_t sphereHalf1(int coordinateCount, double dt, double* 
     position[k] += dt * velocity[k];
     angularMomentum[k] += halfDt * torque[k];
     angularVelocity[k] = invInertia[k] * angularMomentum[k];
-    spherePos[k] = position[k];
+    if constexpr (WriteSpheres) spherePos[k] = position[k];
     // Forces of this step start from gravity.
     force[k] = weight[k];
     torque[k] = 0.0;
@@ -77,33 +74,62 @@ AGRIDEM_HOT_CLONES uint64_t sphereHalf1(int coordinateCount, double dt, double* 
   return nonFinite;
 }
 
-/// Orientation update q <- exp(dt w) q by quatFromRotationVector's series form, when every
-/// sphere turns by less than 0.01 rad in the step; returns false, with nothing changed, when
-/// one turns farther (the caller then takes the exact form).
-AGRIDEM_HOT_CLONES bool sphereTurn(int particleCount, double dt, const double* __restrict angularVelocity,
-                                   double* __restrict orientation) {
-  uint64_t largeTurn = 0;
-  for (int k = 0; k < 3 * particleCount; k += 3) {
-    const double px = dt * angularVelocity[k], py = dt * angularVelocity[k + 1], pz = dt * angularVelocity[k + 2];
-    largeTurn |= static_cast<uint64_t>(px * px + py * py + pz * pz >= 1e-4);
-  }
-  if (largeTurn) return false;
+AGRIDEM_HOT_CLONES uint64_t sphereHalf1(int coordinateCount, double dt, double* __restrict position,
+                                        double* __restrict velocity, double* __restrict angularMomentum,
+                                        double* __restrict angularVelocity, double* __restrict force,
+                                        double* __restrict torque, double* __restrict spherePos,
+                                        const double* __restrict invMass, const double* __restrict invInertia,
+                                        const double* __restrict weight) {
+  return coordinateHalf1<true>(coordinateCount, dt, position, velocity, angularMomentum, angularVelocity, force, torque,
+                               spherePos, invMass, invInertia, weight);
+}
+
+AGRIDEM_HOT_CLONES uint64_t particleHalf1(int coordinateCount, double dt, double* __restrict position,
+                                          double* __restrict velocity, double* __restrict angularMomentum,
+                                          double* __restrict angularVelocity, double* __restrict force,
+                                          double* __restrict torque, const double* __restrict invMass,
+                                          const double* __restrict invInertia, const double* __restrict weight) {
+  return coordinateHalf1<false>(coordinateCount, dt, position, velocity, angularMomentum, angularVelocity, force,
+                                torque, nullptr, invMass, invInertia, weight);
+}
+
+/// Orientation update q <- exp(dt w) q by quatFromRotationVector's series form for every
+/// sphere that turns by less than 0.01 rad in the step; the others are left as they are, and
+/// their count returned (the caller gives them the exact form: sphereTurnExact). The choice
+/// is made sphere by sphere, so that it does not depend on how the spheres are split.
+AGRIDEM_HOT_CLONES int sphereTurn(int particleCount, double dt, const double* __restrict angularVelocity,
+                                  double* __restrict orientation) {
+  int largeTurns = 0;
   for (int i = 0; i < particleCount; ++i) {
     const double px = dt * angularVelocity[3 * i], py = dt * angularVelocity[3 * i + 1],
                  pz = dt * angularVelocity[3 * i + 2];
     const double angle2 = px * px + py * py + pz * pz;
+    const bool series = angle2 < 1e-4;
+    largeTurns += !series;
     const double c = 1.0 - angle2 * (1.0 / 8.0) + angle2 * angle2 * (1.0 / 384.0);
     const double k = 0.5 - angle2 * (1.0 / 48.0) + angle2 * angle2 * (1.0 / 3840.0);
     const double rx = k * px, ry = k * py, rz = k * pz;
     double* q = orientation + 4 * i;
     const double qx = q[0], qy = q[1], qz = q[2], qw = q[3];
-    // (c, r) * q: w = c q_w - r.q_v, v = c q_v + q_w r + r x q_v.
-    q[0] = c * qx + qw * rx + (ry * qz - rz * qy);
-    q[1] = c * qy + qw * ry + (rz * qx - rx * qz);
-    q[2] = c * qz + qw * rz + (rx * qy - ry * qx);
-    q[3] = c * qw - (rx * qx + ry * qy + rz * qz);
+    // (c, r) * q: w = c q_w - r.q_v, v = c q_v + q_w r + r x q_v. Selects, not a branch.
+    const double nx = c * qx + qw * rx + (ry * qz - rz * qy);
+    const double ny = c * qy + qw * ry + (rz * qx - rx * qz);
+    const double nz = c * qz + qw * rz + (rx * qy - ry * qx);
+    const double nw = c * qw - (rx * qx + ry * qy + rz * qz);
+    q[0] = series ? nx : qx;
+    q[1] = series ? ny : qy;
+    q[2] = series ? nz : qz;
+    q[3] = series ? nw : qw;
   }
-  return true;
+  return largeTurns;
+}
+
+/// The exact turn of the spheres [begin, end) that sphereTurn left (a turn of 0.01 rad or more).
+void sphereTurnExact(WorldState& s, int begin, int end) {
+  for (int i = begin; i < end; ++i) {
+    const Vec3 turn = s.dt * s.angularVelocity[i];
+    if (turn.squaredNorm() >= 1e-4) s.orientation[i] = quatFromRotationVector(turn) * s.orientation[i];
+  }
 }
 
 /// Second half step (integrateHalf2's isotropic branch); returns 1 if a velocity or angular
@@ -123,33 +149,38 @@ AGRIDEM_HOT_CLONES uint64_t sphereHalf2(int coordinateCount, double dt, double* 
   return nonFinite;
 }
 
-/// Stage 1 for single spheres; as integrateHalf1.
+/// Stage 1 for single spheres; as integrateHalf1. The straight loops in one part per thread
+/// (each coordinate's update is independent of the others: any split gives the same bits).
 bool integrateSpheresHalf1(WorldState& s) {
   const int n = static_cast<int>(s.position.size());
-  const uint64_t nonFinite =
-      sphereHalf1(3 * n, s.dt, s.position.data()->data(), s.velocity.data()->data(), s.angularMomentum.data()->data(),
-                  s.angularVelocity.data()->data(), s.force.data()->data(), s.torque.data()->data(),
-                  s.spherePos.data()->data(), s.coordinateInvMass.data(), s.coordinateInvInertia.data(),
-                  s.coordinateWeight.data());
-  // The orientation of a sphere does not enter its dynamics (output only): when tracked, the
-  // exact rotation, renormalised every 1024 steps against round-off drift.
-  if (s.def.trackSphereOrientation) {
-    if (!sphereTurn(n, s.dt, s.angularVelocity.data()->data(), s.orientation.data()->coeffs().data())) {
-      for (int i = 0; i < n; ++i) s.orientation[i] = quatFromRotationVector(s.dt * s.angularVelocity[i]) * s.orientation[i];
+  const int parts = std::max(1, std::min(s.threadCount, n / kParticlesPerThreadPart));
+  uint64_t nonFinitePart[kMaxThreads] = {};
+  const bool renormalise = (s.stepCount & 1023) == 0;
+  forEachChunk(parts, s.threadCount, [&](int part) {
+    int begin = 0, end = 0;
+    splitRange(n, parts, part, 8, &begin, &end);
+    const int k = 3 * begin;
+    nonFinitePart[part] = sphereHalf1(3 * (end - begin), s.dt, s.position.data()->data() + k,
+                                      s.velocity.data()->data() + k, s.angularMomentum.data()->data() + k,
+                                      s.angularVelocity.data()->data() + k, s.force.data()->data() + k,
+                                      s.torque.data()->data() + k, s.spherePos.data()->data() + k,
+                                      s.coordinateInvMass.data() + k, s.coordinateInvInertia.data() + k,
+                                      s.coordinateWeight.data() + k);
+    // The orientation of a sphere does not enter its dynamics (output only): when tracked, the
+    // series form of the turn where a sphere turns by less than 0.01 rad, else the exact
+    // rotation; renormalised every 1024 steps against round-off drift.
+    if (s.def.trackSphereOrientation) {
+      if (sphereTurn(end - begin, s.dt, s.angularVelocity.data()->data() + k,
+                     s.orientation.data()->coeffs().data() + 4 * begin) > 0)
+        sphereTurnExact(s, begin, end);
+      if (renormalise) {
+        for (int i = begin; i < end; ++i) s.orientation[i].normalize();
+      }
     }
-    if ((s.stepCount & 1023) == 0) {
-      for (Quat& q : s.orientation) q.normalize();
-    }
-  }
+  });
+  uint64_t nonFinite = 0;
+  for (int part = 0; part < parts; ++part) nonFinite |= nonFinitePart[part];
   return nonFinite == 0;
-}
-
-/// Stage 7 for single spheres; as integrateHalf2.
-bool integrateSpheresHalf2(WorldState& s) {
-  const int n = static_cast<int>(s.position.size());
-  return sphereHalf2(3 * n, s.dt, s.velocity.data()->data(), s.angularMomentum.data()->data(),
-                     s.angularVelocity.data()->data(), s.force.data()->data(), s.torque.data()->data(),
-                     s.coordinateInvMass.data(), s.coordinateInvInertia.data()) == 0;
 }
 
 // Stage 1: first velocity half step, position and orientation update, sphere positions.
@@ -158,92 +189,71 @@ bool integrateSpheresHalf2(WorldState& s) {
 // orientation is advanced by exp(dt w_mid) with w_mid = I_world(q_mid)^-1 L_half, solved by
 // fixed-point iteration: the implicit midpoint rule, second order and time-reversible. For
 // spheres (isotropic) w = L/I and no iteration is needed.
+// A world of spheres and clumps: the translation and the spheres' spin of every particle in
+// the straight loop over the coordinates (as a world of spheres), then the clumps' turns and
+// the spheres' centres and orientations over the two index lists (WorldState::clumpParticles,
+// sphereParticles): a sphere costs the same as in a world without clumps.
 bool integrateHalf1(WorldState& s) {
   if (s.allSingleSpheres) return integrateSpheresHalf1(s);
-  const double dt = s.dt, halfDt = 0.5 * s.dt;
-  const int particleCount = static_cast<int>(s.position.size());
-  // Raw pointers: the arrays do not alias, and the compiler cannot know it through `s`.
-  Vec3* position = s.position.data();
-  Vec3* velocity = s.velocity.data();
-  Vec3* angularMomentum = s.angularMomentum.data();
-  Vec3* angularVelocity = s.angularVelocity.data();
-  Vec3* force = s.force.data();
-  Vec3* torque = s.torque.data();
-  Quat* orientation = s.orientation.data();
-  Vec3* spherePos = s.spherePos.data();
-  const double* invMass = s.invMass.data();
-  const double* mass = s.mass.data();
-  const double* invInertiaIso = s.invInertiaIso.data();
-  const uint8_t* isotropic = s.isotropic.data();
-  const int* firstSphere = s.firstSphere.data();
-  const Vec3 gravity = s.def.gravity;
+  const int n = static_cast<int>(s.position.size());
+  // The clumps' first guess of w_mid: the angular velocity of the last step (the straight
+  // loop sets their w to 0 L).
+  std::vector<Vec3>& guess = s.clumpSpinGuess;
+  for (size_t j = 0; j < s.clumpParticles.size(); ++j) guess[j] = s.angularVelocity[s.clumpParticles[j]];
+  const int parts = std::max(1, std::min(s.threadCount, n / kParticlesPerThreadPart));
+  uint64_t nonFinitePart[kMaxThreads] = {};
+  forEachChunk(parts, s.threadCount, [&](int part) {
+    int begin = 0, end = 0;
+    splitRange(n, parts, part, 8, &begin, &end);
+    const int k = 3 * begin;
+    nonFinitePart[part] = particleHalf1(3 * (end - begin), s.dt, s.position.data()->data() + k,
+                                        s.velocity.data()->data() + k, s.angularMomentum.data()->data() + k,
+                                        s.angularVelocity.data()->data() + k, s.force.data()->data() + k,
+                                        s.torque.data()->data() + k, s.coordinateInvMass.data() + k,
+                                        s.coordinateInvInertia.data() + k, s.coordinateWeight.data() + k);
+  });
+  const bool finiteClumps = integrateClumpsHalf1(s, guess.data());
+  // The orientation of a sphere does not enter its dynamics (output only): when tracked, the
+  // exact rotation, renormalised every 1024 steps against round-off drift.
   const bool renormalise = (s.stepCount & 1023) == 0;
-  const bool trackSphereOrientation = s.def.trackSphereOrientation;
-  // Finite check: NaN and infinity propagate through the sum (independent lanes, no long
-  // dependency chain in the loop).
-  Vec3 checksum = Vec3::Zero();
-  for (int i = 0; i < particleCount; ++i) {
-    velocity[i] += (halfDt * invMass[i]) * force[i];
-    position[i] += dt * velocity[i];
-    angularMomentum[i] += halfDt * torque[i];
-    if (isotropic[i]) {
-      const Vec3 w = invInertiaIso[i] * angularMomentum[i];
-      angularVelocity[i] = w;
-      // The orientation of a sphere does not enter its dynamics (output only): when tracked,
-      // the exact rotation, renormalised every 1024 steps against round-off drift.
-      if (trackSphereOrientation) {
-        orientation[i] = quatFromRotationVector(dt * w) * orientation[i];
-        if (renormalise) orientation[i].normalize();
-      }
-      spherePos[firstSphere[i]] = position[i];
-    } else {
-      const Quat q0 = orientation[i];
-      const Vec3& L = angularMomentum[i];
-      Vec3 wMid = angularVelocity[i];
-      for (int iteration = 0; iteration < 6; ++iteration) {
-        const Mat3 r = (quatFromRotationVector(halfDt * wMid) * q0).toRotationMatrix();
-        const Vec3 wNext = r * (s.invInertiaBody[i] * (r.transpose() * L));
-        const double change = (wNext - wMid).squaredNorm();
-        wMid = wNext;
-        if (change <= 1e-28 * (1.0 + wMid.squaredNorm())) break;
-      }
-      orientation[i] = (quatFromRotationVector(dt * wMid) * q0).normalized();
-      angularVelocity[i] = applyInverseInertia(s, i, L);
-      const Mat3 r = orientation[i].toRotationMatrix();
-      for (int k = firstSphere[i]; k < firstSphere[i + 1]; ++k) {
-        spherePos[k] = position[i] + r * s.sphereLocal[k];
+  const int sphereCount = static_cast<int>(s.sphereParticles.size());
+  const int sphereParts = std::max(1, std::min(s.threadCount, sphereCount / kParticlesPerThreadPart));
+  forEachChunk(sphereParts, s.threadCount, [&](int part) {
+    int begin = 0, end = 0;
+    splitRange(sphereCount, sphereParts, part, 1, &begin, &end);
+    for (int j = begin; j < end; ++j) {
+      const int i = s.sphereParticles[j];
+      s.spherePos[s.firstSphere[i]] = s.position[i];
+      if (s.def.trackSphereOrientation) {
+        s.orientation[i] = quatFromRotationVector(s.dt * s.angularVelocity[i]) * s.orientation[i];
+        if (renormalise) s.orientation[i].normalize();
       }
     }
-    // Forces of this step start from gravity.
-    force[i] = mass[i] * gravity;
-    torque[i].setZero();
-    checksum += position[i] + angularVelocity[i];
-  }
-  return checksum.allFinite();
+  });
+  uint64_t nonFinite = 0;
+  for (int part = 0; part < parts; ++part) nonFinite |= nonFinitePart[part];
+  return nonFinite == 0 && finiteClumps;
 }
 
-// Stage 7: second velocity half step; returns false if the state is no longer finite.
+// Stage 7: second velocity half step; returns false if the state is no longer finite. In a
+// world with clumps, the straight loop for every particle (a clump's w there is 0 L), then
+// the clumps' angular velocity.
 bool integrateHalf2(WorldState& s) {
-  if (s.allSingleSpheres) return integrateSpheresHalf2(s);
-  const double halfDt = 0.5 * s.dt;
-  const int particleCount = static_cast<int>(s.position.size());
-  Vec3* velocity = s.velocity.data();
-  Vec3* angularMomentum = s.angularMomentum.data();
-  Vec3* angularVelocity = s.angularVelocity.data();
-  const Vec3* force = s.force.data();
-  const Vec3* torque = s.torque.data();
-  const double* invMass = s.invMass.data();
-  const double* invInertiaIso = s.invInertiaIso.data();
-  const uint8_t* isotropic = s.isotropic.data();
-  Vec3 checksum = Vec3::Zero();
-  for (int i = 0; i < particleCount; ++i) {
-    velocity[i] += (halfDt * invMass[i]) * force[i];
-    angularMomentum[i] += halfDt * torque[i];
-    angularVelocity[i] = isotropic[i] ? Vec3(invInertiaIso[i] * angularMomentum[i])
-                                      : applyInverseInertia(s, i, angularMomentum[i]);
-    checksum += velocity[i] + angularVelocity[i];
-  }
-  return checksum.allFinite();
+  const int n = static_cast<int>(s.position.size());
+  const int parts = std::max(1, std::min(s.threadCount, n / kParticlesPerThreadPart));
+  uint64_t nonFinitePart[kMaxThreads] = {};
+  forEachChunk(parts, s.threadCount, [&](int part) {
+    int begin = 0, end = 0;
+    splitRange(n, parts, part, 8, &begin, &end);
+    const int k = 3 * begin;
+    nonFinitePart[part] = sphereHalf2(3 * (end - begin), s.dt, s.velocity.data()->data() + k,
+                                      s.angularMomentum.data()->data() + k, s.angularVelocity.data()->data() + k,
+                                      s.force.data()->data() + k, s.torque.data()->data() + k,
+                                      s.coordinateInvMass.data() + k, s.coordinateInvInertia.data() + k);
+  });
+  uint64_t nonFinite = 0;
+  for (int part = 0; part < parts; ++part) nonFinite |= nonFinitePart[part];
+  return nonFinite == 0 && integrateClumpsHalf2(s);
 }
 
 }  // namespace
@@ -252,14 +262,19 @@ void fillCoordinateArrays(WorldState& s) {
   s.coordinateInvMass.clear();
   s.coordinateInvInertia.clear();
   s.coordinateWeight.clear();
-  if (!s.allSingleSpheres) return;
+  s.sphereParticles.clear();
+  s.clumpParticles.clear();
   for (size_t p = 0; p < s.position.size(); ++p) {
+    // A clump's 1/I is 0 here: the straight loops leave its spin to the clump pass.
+    const bool sphere = s.isotropic[p] && s.firstSphere[p + 1] - s.firstSphere[p] == 1;
+    (sphere ? s.sphereParticles : s.clumpParticles).push_back(static_cast<int>(p));
     for (int a = 0; a < 3; ++a) {
       s.coordinateInvMass.push_back(s.invMass[p]);
-      s.coordinateInvInertia.push_back(s.invInertiaIso[p]);
+      s.coordinateInvInertia.push_back(sphere ? s.invInertiaIso[p] : 0.0);
       s.coordinateWeight.push_back(s.mass[p] * s.def.gravity[a]);
     }
   }
+  s.clumpSpinGuess.assign(s.clumpParticles.size(), Vec3::Zero());
 }
 
 World::World(const WorldDef& def) : m_state(std::make_unique<WorldState>()) {
@@ -317,7 +332,7 @@ World::World(const WorldDef& def) : m_state(std::make_unique<WorldState>()) {
   s.needRebuild = true;
 
   // Bonds: explicit and touching pairs, strengths, excluded contact pairs, dt check
-  // against the bonds' critical step (dem/bonds.cpp; throws DefinitionError).
+  // against the bonds' critical step (dem/bond_create.cpp; throws DefinitionError).
   createBonds(s);
 
   // The stage clock's origin, for its rate (World::profile).
@@ -358,6 +373,7 @@ uint32_t World::step() {
 
   if (s.needRebuild || neighborListsExpired(s)) {
     buildNeighborLists(s);
+    ++s.pairListVersion;
     s.needRebuild = false;
     ++prof.rebuildCount;
   }
@@ -415,6 +431,9 @@ uint32_t World::step() {
   s.lastStatusDetail = detail.str();
   return status;
 }
+
+void World::setThreadCount(int threads) { m_state->threadCount = std::clamp(threads, 1, kMaxThreads); }
+int World::threadCount() const { return m_state->threadCount; }
 
 std::string World::statusMessage() const { return m_state->lastStatusDetail; }
 double World::time() const { return m_state->time; }

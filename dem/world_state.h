@@ -82,10 +82,35 @@ struct WallContact {
   double overlap = 0.0;            ///< (unit: m)
 };
 
+/// One chunk's part of the wall stage (dem/walls.cpp): its contacts, in sphere order, and its
+/// partial sums, added in chunk order by the stage.
+struct WallChunk {
+  std::vector<WallContact> contacts;
+  std::vector<WallWrench> wrench;  ///< per wall
+  std::vector<double> work;        ///< per wall: work on the particles (unit: J)
+  double normalElastic = 0.0, tangentialElastic = 0.0, normalDamping = 0.0, tangentialDamping = 0.0;
+  double friction = 0.0, rolling = 0.0, wallWork = 0.0;  ///< (unit: J)
+  double maxStiffness = 0.0, maxOverlapRatio = 0.0;
+  std::vector<FeatureHit> hits;    ///< scratch
+};
+
+/// Candidate spheres per chunk of the wall stage (its boundaries then move to whole particles).
+inline constexpr int kWallChunkSpheres = 32;
+
 /// Everything World owns. Particle arrays are indexed by particle (0..particleCount-1),
 /// sphere arrays by sphere (0..sphereCount-1); spheres of one particle are consecutive.
+/// Most threads of a step (World::setThreadCount clamps to it).
+inline constexpr int kMaxThreads = 256;
+/// Fewest particles per thread's part of the integrator's straight loops and of the pair
+/// stage's gather (fewer: fewer parts; the split does not change the results).
+inline constexpr int kParticlesPerThreadPart = 64;
+/// Rows (spheres) of the neighbour list per chunk of the pair stage: the unit of its energy
+/// sums, so that they do not depend on the thread count.
+inline constexpr int kPairChunkSpheres = 128;
+
 struct WorldState {
   WorldDef def;                                 ///< as given (validated)
+  int threadCount = 1;                          ///< World::setThreadCount
   double dt = 0.0;
   double time = 0.0;
   int64_t stepCount = 0;
@@ -114,9 +139,15 @@ struct WorldState {
   std::vector<int> templateIndex;
   std::vector<int> firstSphere;      ///< per particle + 1 sentinel: spheres [first[i], first[i+1])
   bool allSingleSpheres = true;      ///< every particle is one sphere: sphere index = particle index
-  /// When allSingleSpheres, per coordinate (3 per particle, index 3 i + axis), for the
-  /// integrator's straight loops: 1/m (1/kg), 1/I (1/(kg m^2)) and the weight m g (N).
+  /// Per coordinate (3 per particle, index 3 i + axis), for the integrator's straight loops:
+  /// 1/m (1/kg), 1/I (1/(kg m^2); 0 for a clump, whose spin the clump pass integrates) and the
+  /// weight m g (N).
   std::vector<double> coordinateInvMass, coordinateInvInertia, coordinateWeight;
+  /// The particles that are one isotropic sphere, and the others (clumps), ascending: the
+  /// integrator's passes after the straight loops in a world that is not allSingleSpheres.
+  std::vector<int> sphereParticles, clumpParticles;
+  std::vector<Vec3> clumpSpinGuess;  ///< per clump: scratch of integrateHalf1 (unit: rad/s)
+  std::vector<uint8_t> clumpBlockFinite;  ///< per block of clumps: scratch of the clump passes
 
   // ---- spheres ----
   std::vector<Vec3> spherePos;       ///< world centre (m)
@@ -135,6 +166,17 @@ struct WorldState {
   std::vector<int> scratchStart;     ///< rebuild scratch (kept to avoid allocation)
   std::vector<int> scratchOther;
   std::vector<Vec3> scratchShear;
+  /// Incremented at every rebuild of the list (World::step), so that what is derived from it
+  /// knows when to follow.
+  int64_t pairListVersion = 0;
+  // The pair stage on several threads (dem/contacts.cpp): per candidate pair, whether it
+  // touched in the step and its loads, as the terms the gather adds to the two owners (unit:
+  // N, N m, world); and per particle, the pairs where one of its spheres is sphere j, in pair
+  // order (CSR), valid for pairIncomingVersion.
+  std::vector<uint8_t> pairTouching;
+  std::vector<Vec3> pairLoadForceOnJ, pairLoadTorqueOnI, pairLoadTorqueOnJ, pairLoadRollingOnI, pairLoadRollingOnJ;
+  std::vector<int> pairIncomingStart, pairIncoming;
+  int64_t pairIncomingVersion = -1;
   /// Sorted keys (i << 32 | j, i < j) of sphere pairs that never interact by contact
   /// (bonded pairs; filled by dem/bonds while the bond is intact).
   std::vector<uint64_t> excludedPairs;
@@ -148,8 +190,9 @@ struct WorldState {
   std::vector<int> wallCandSpheres;
   std::vector<WallContact> wallContacts;      ///< this step's, ordered by sphere
   std::vector<WallContact> wallContactsPrev;  ///< last step's (history source)
-  std::vector<FeatureHit> scratchHits;        ///< per sphere, reused
   std::vector<uint8_t> scratchPrevUsed;       ///< parallel to wallContactsPrev
+  std::vector<WallChunk> wallChunks;          ///< the wall stage's chunks (reused)
+  std::vector<int> wallChunkBounds;           ///< their [begin, end) in wallCandSpheres
 
   // ---- cell grid (rebuilt with the lists) ----
   Vec3 gridOrigin = Vec3::Zero();
@@ -196,6 +239,12 @@ void fillCoordinateArrays(WorldState& s);
 void buildNeighborLists(WorldState& s);            // dem/neighbor_grid.cpp
 bool neighborListsExpired(const WorldState& s);    // dem/neighbor_grid.cpp
 void computePairForces(WorldState& s);             // dem/contacts.cpp
+/// The clumps' spin in integrateHalf1, after the straight loop over the coordinates (which
+/// advanced their L): orientation, angular velocity and sphere centres; guess[j]: the first
+/// w_mid of clump j of clumpParticles. integrateHalf2's: w = I_world^-1 L. Both return false
+/// if an angular velocity is not finite. dem/clump_integrator.cpp.
+bool integrateClumpsHalf1(WorldState& s, const Vec3* guess);
+bool integrateClumpsHalf2(WorldState& s);
 void updateWallVertices(WorldState& s);            // dem/walls.cpp
 void computeWallForces(WorldState& s);             // dem/walls.cpp
 /// Largest rolling-friction torque on `body` that cannot reverse its angular speed in one

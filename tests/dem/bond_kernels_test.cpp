@@ -1,9 +1,8 @@
-// The centred bond kernels of dem/bonds.cpp (bonds whose two ends are attached at the centres
-// of mass, computed a block of bonds at a time) against the general kernel (any attachment
-// point, one bond at a time), which BondTable::generalKernelOnly forces on a twin World: same
-// loads, trajectories and breaks, for both laws, both dashpot conventions, blocks that mix
-// the laws and the general lanes of clumps, and the states the centred kernels hand over
-// (large turns in one step, large bends, breaks).
+// The lane bond kernels of dem/bond_lanes.h (a block of bonds at a time, ends at the centres
+// of mass or at points of clumps) against the general kernel (one bond at a time), which
+// BondTable::generalKernelOnly forces on a twin World: same loads, trajectories and breaks,
+// for both laws, both dashpot conventions, blocks that mix the laws, the bonds of clumps, and
+// the states the lane kernels hand over (large turns in one step, large bends, breaks).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -128,6 +127,9 @@ std::vector<Config> configs() {
       {"Timoshenko, undamped", {bondType(T)}, false, 1e-9},
       {"parallel, dashpots", {bondType(P, 0.3)}, false, 1e-9},
       {"Timoshenko, dashpots", {bondType(T, 0.3)}, false, 1e-9},
+      {"parallel, dashpots, clumps", {bondType(P, 0.3)}, true, 1e-9},
+      {"Timoshenko, dashpots, clumps", {bondType(T, 0.3)}, true, 1e-9},
+      {"Timoshenko, undamped, clumps", {bondType(T)}, true, 1e-9},
       {"both laws, dashpots, clumps", {bondType(P), bondType(T, 0.3), bondType(P, 0.3), bondType(T)}, true, 1e-9},
       // Local damping (general lanes in both worlds) turns the round-off of rates near zero
       // into differences of their direction, alpha |load| (rate / |rate|): 1e-9 to 1e-8 of the
@@ -137,7 +139,7 @@ std::vector<Config> configs() {
   };
 }
 
-TEST(BondKernels, CentredKernelsMatchGeneralKernelOverATrajectory) {
+TEST(BondKernels, LaneKernelsMatchGeneralKernelOverATrajectory) {
   // 4 x 4 x 5 spheres (184 bonds: three blocks, the last one partly filled), shaken at random
   // and left to ring for 400 steps. The two kernels differ by the order of their operations
   // only: the positions agree to round-off (1e-17 m) at the end, and the loads to round-off
@@ -168,10 +170,16 @@ TEST(BondKernels, CentredKernelsMatchGeneralKernelOverATrajectory) {
     EXPECT_NEAR(ec.bondElastic, eg.bondElastic, 1e-9 * eg.bondElastic) << config.name;
     EXPECT_NEAR(ec.dissipatedBondDamping, eg.dissipatedBondDamping, 1e-9 * eg.dissipatedBondDamping + 1e-300)
         << config.name;
-    // Each world took its own kernel: the centred one for every lane it covers (the lanes
-    // of clumps and local damping take the general one there too).
-    EXPECT_GT(centred.stateUnchecked().bonds.centredBondSteps, 0) << config.name;
-    EXPECT_EQ(general.stateUnchecked().bonds.centredBondSteps, 0) << config.name;
+    // Each world took its own kernel: the lane kernels every bond-step of every bond but the
+    // locally damped ones (clumps included; the motion is too gentle for a hand-over), the
+    // general one in the twin.
+    int64_t laneBonds = 0;
+    for (const BondDef& b : def.bonds) {
+      const BondTypeDef& t = def.bondTypes[b.bondType];
+      laneBonds += t.dampingCoefficient > 0.0 && t.dampingConvention == BondDampingConvention::LocalForceFraction ? 0 : 1;
+    }
+    EXPECT_EQ(centred.stateUnchecked().bonds.laneBondSteps, 400 * laneBonds) << config.name;
+    EXPECT_EQ(general.stateUnchecked().bonds.laneBondSteps, 0) << config.name;
   }
 }
 
@@ -262,7 +270,7 @@ TEST(BondKernels, LargeStepRotationsAreHandedOverExactly) {
       const bool timoshenkoSpinOnly = law == BondLaw::TimoshenkoBeam && c.angle == 0.0;
       // The parallel bond reads no orientation, the Timoshenko beam no spin (undamped).
       const bool expected = parallelTurnsOnly || timoshenkoSpinOnly ? true : c.centredExpected;
-      EXPECT_EQ(centred.stateUnchecked().bonds.centredBondSteps, expected ? 1 : 0)
+      EXPECT_EQ(centred.stateUnchecked().bonds.laneBondSteps, expected ? 1 : 0)
           << "law " << static_cast<int>(law) << " angle " << c.angle << " spin " << c.spin;
       const BondLoads& a = centred.bondLoads()[0];
       const BondLoads& b = general.bondLoads()[0];
@@ -291,7 +299,7 @@ TEST(BondKernels, ParallelBondNormalThatTurnedFarIsHandedOver) {
       setParallelHistory(s, Eigen::AngleAxisd(c.angle, Vec3(0.0, 0.6, 0.8)) * Vec3::UnitX(), 0.0);
       computeBondForces(s);
     }
-    EXPECT_EQ(centred.stateUnchecked().bonds.centredBondSteps, c.centredExpected ? 1 : 0) << "angle " << c.angle;
+    EXPECT_EQ(centred.stateUnchecked().bonds.laneBondSteps, c.centredExpected ? 1 : 0) << "angle " << c.angle;
     EXPECT_LE(relativeLoadDifference(centred.bondLoads()[0], general.bondLoads()[0]), 1e-12) << "angle " << c.angle;
   }
 }

@@ -1,4 +1,4 @@
-# Bond laws, breakage and the internode builder (dem/bonds.cpp, dem/specimen.cpp).
+# Bond laws, breakage and the internode builder (dem/bond_*.cpp, dem/specimen.cpp).
 list(APPEND AGRIDEM_DEM_TEST_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/bonds_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/specimen_test.cpp

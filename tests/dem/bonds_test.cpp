@@ -1,4 +1,4 @@
-// Bond laws (dem/bonds.cpp): stiffness matrix, small-motion agreement with it, exact balance
+// Bond laws (dem/bond_*.cpp): stiffness matrix, small-motion agreement with it, exact balance
 // of every bond, rigid motion leaves bonds unloaded, single bonds broken in each mode at the
 // criterion's load, contact after a break, strength draw, energy terms, definition errors.
 #include <gtest/gtest.h>

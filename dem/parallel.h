@@ -1,0 +1,34 @@
+// The step's parallel loops (OpenMP, GCC's libgomp): work split into chunks whose results do
+// not depend on which thread runs them or on how many threads there are, so that a World
+// gives bit-identical results for every thread count (docs/dem.md, "Threads"). Each chunk
+// writes only its own outputs; sums over chunks are taken afterwards, in chunk order, by the
+// calling thread. Internal to dem/.
+#pragma once
+
+#include <algorithm>
+
+namespace dem {
+
+/// Runs body(chunk) for every chunk in [0, chunkCount), on up to `threads` threads (one when
+/// threads <= 1, or without OpenMP).
+template <class Body>
+void forEachChunk(int chunkCount, int threads, Body&& body) {
+#if defined(_OPENMP)
+  if (threads > 1 && chunkCount > 1) {
+#pragma omp parallel for num_threads(std::min(threads, chunkCount)) schedule(static)
+    for (int chunk = 0; chunk < chunkCount; ++chunk) body(chunk);
+    return;
+  }
+#endif
+  for (int chunk = 0; chunk < chunkCount; ++chunk) body(chunk);
+}
+
+/// [begin, end) of part `part` of `parts` equal parts of [0, count), each boundary a multiple
+/// of `align` (for work whose result does not depend on the split: the straight loops).
+inline void splitRange(int count, int parts, int part, int align, int* begin, int* end) {
+  const int units = (count + align - 1) / align;
+  *begin = std::min(count, units * part / parts * align);
+  *end = std::min(count, units * (part + 1) / parts * align);
+}
+
+}  // namespace dem
