@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
   cli.require_subcommand(1);
 
   std::string scenarioPath, outputDir, meshPath, unitText = "m", resultPath;
-  int threads = 1;
+  int threads = 0;  // 0: every core of the machine
   double density = 7850.0;
   std::optional<double> speedup;
   bool realRate = false, quiet = false;
@@ -53,7 +53,7 @@ int main(int argc, char** argv) {
   CLI::App* run = cli.add_subcommand("run", "run a scenario and write its output folder");
   run->add_option("scenario", scenarioPath, "scenario file (YAML)")->required();
   run->add_option("-o,--output", outputDir, "output folder (default: results/<scenario name>)");
-  run->add_option("--threads", threads, "worker threads")->check(CLI::Range(1, 1024));
+  run->add_option("--threads", threads, "threads of the DEM step (default: all cores; results are the same for any number)")->check(CLI::Range(1, 256));
   auto* speedupOpt = run->add_option("--speedup", speedup, "loading speed-up factor (overrides solver.loading_speedup)")
                          ->check(CLI::Range(1.0, 1e6));
   run->add_flag("--real-rate", realRate, "run at the study's loading rate (speed-up 1)")->excludes(speedupOpt);

@@ -12,6 +12,7 @@
 #include <memory>
 #include <random>
 #include <sstream>
+#include <thread>
 
 #include "apps/output_files.h"
 #include "apps/output_h5.h"
@@ -426,8 +427,11 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   const double dt = sim->machineTimeStep();
   for (const std::string& n : prep.notes) log << n << "\n";
   for (const std::string& warning : world.warnings()) log << "warning: " << warning << "\n";
-  if (options.threads > 1)
-    log << "note: --threads " << options.threads << ": the DEM core of this version runs on one thread\n";
+  // Threads of the DEM step: results are bit-identical for any count (docs/dem.md, "Threads").
+  const int threads = options.threads > 0 ? options.threads
+                                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  sim->worldUnchecked().setThreadCount(threads);
+  log << "threads: " << world.threadCount() << "\n";
 
   RunReport report;
   report.outputDir = options.outputDir.empty() ? (fs::path("results") / def.name).string() : options.outputDir;
@@ -726,7 +730,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   num("bonds_broken", world.bondCount() - world.intactBondCount());
   num("energy_residual_relative", ledger.relativeResidual);
   num("loading_speedup", prep.speedup);
-  num("threads", options.threads);
+  num("threads", world.threadCount());
   num("large_overlap_steps", static_cast<double>(largeOverlapSteps));
   switch (def.test.kind) {
     case TestKind::Bending:

@@ -30,7 +30,7 @@ struct RunOptions {
   std::optional<double> loadingSpeedup;       ///< overrides solver.loading_speedup (1: real rate)
   std::optional<int64_t> maxSteps;            ///< stop after this many steps (smoke tests)
   std::optional<double> duration;             ///< overrides solver.duration (unit: s)
-  int threads = 1;                            ///< requested worker threads
+  int threads = 0;                            ///< threads of the DEM step; 0: every core
   bool progressOnTerminal = false;            ///< one updating line (true) or plain lines
   bool quiet = false;                         ///< no progress at all
   std::ostream* log = nullptr;                ///< progress and messages; nullptr: std::cerr
