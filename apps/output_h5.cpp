@@ -1,7 +1,11 @@
 // HDF5 result writer: one extendible dataset per field, chunked along the first (time or
-// frame) axis, flushed after every append.
+// frame) axis. Series rows are buffered per dataset (Column) and written as one hyperslab per
+// block; frames are written as they come; the file is flushed on the writer's wall-clock
+// interval. Between flushes the HDF5 library holds the changed metadata (dataset extents,
+// chunk indices) in its cache, so the file on disk keeps the state of the last flush.
 #include "apps/output_h5.h"
 
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -10,6 +14,12 @@
 
 namespace app {
 namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
 
 // Turns HDF5's exceptions into OutputError with the file name.
 template <typename F>
@@ -39,29 +49,56 @@ class Extendible {
     props.setChunk(static_cast<int>(chunk.size()), chunk.data());
     m_set = group.createDataSet(name, type, space, props);
   }
-  // Appends one row of `count` values (count = product of rowShape).
-  void append(const void* data) {
-    std::vector<hsize_t> dims{m_rows + 1};
+  // Appends `rows` rows, row-major, each of `rowSize()` values: one extent change and one
+  // hyperslab write.
+  void append(const void* data, hsize_t rows = 1) {
+    if (rows == 0) return;
+    std::vector<hsize_t> dims{m_rows + rows};
     for (hsize_t d : m_rowShape) dims.push_back(d);
     m_set.extend(dims.data());
     H5::DataSpace file = m_set.getSpace();
     std::vector<hsize_t> start(dims.size(), 0), count = dims;
     start[0] = m_rows;
-    count[0] = 1;
+    count[0] = rows;
     file.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
     H5::DataSpace mem(static_cast<int>(count.size()), count.data());
-    bool empty = false;
-    for (hsize_t d : m_rowShape) empty = empty || d == 0;
-    if (!empty) m_set.write(data, *m_type, mem, file);
-    ++m_rows;
+    if (rowSize() > 0) m_set.write(data, *m_type, mem, file);
+    m_rows += rows;
   }
   hsize_t rows() const { return m_rows; }
+  // Values per row (product of rowShape).
+  size_t rowSize() const {
+    size_t n = 1;
+    for (hsize_t d : m_rowShape) n *= static_cast<size_t>(d);
+    return n;
+  }
 
  private:
   H5::DataSet m_set;
   std::vector<hsize_t> m_rowShape;
   const H5::PredType* m_type = nullptr;
   hsize_t m_rows = 0;
+};
+
+// A time-series dataset and its rows not yet written.
+template <typename T>
+struct Column {
+  Extendible set;
+  std::vector<T> pending;   // whole rows, row-major
+
+  Column() = default;
+  explicit Column(Extendible e) : set(std::move(e)) { pending.reserve(set.rowSize() * kSeriesBufferRows); }
+  void push(const T* values, size_t count) { pending.insert(pending.end(), values, values + count); }
+  void push(const T& value) { pending.push_back(value); }
+  void push(const dem::Vec3& v) {
+    const T d[3] = {v.x(), v.y(), v.z()};
+    push(d, 3);
+  }
+  void write() {
+    const size_t width = set.rowSize();
+    if (width > 0 && !pending.empty()) set.append(pending.data(), pending.size() / width);
+    pending.clear();
+  }
 };
 
 template <typename T>
@@ -120,24 +157,63 @@ struct ResultWriter::Impl {
   size_t particleCount = 0, sphereCount = 0, bondCount = 0;
   std::vector<size_t> vertexCounts;
   // series
-  Extendible time, residual, bondsBroken, steps;
-  std::vector<Extendible> energy;
+  Column<double> time, residual;
+  Column<int64_t> bondsBroken, steps;
+  std::vector<Column<double>> energy;
   struct BodySeries {
-    Extendible position, orientation, velocity, angularVelocity, force, torque, drive;
+    Column<double> position, orientation, velocity, angularVelocity, force, torque, drive;
   };
   std::vector<BodySeries> bodies;
+  int64_t pendingRows = 0;  // rows in the columns, not yet written
   // frames
   Extendible frameTime, pPos, pOri, pVel, pAng, sPos, bIntact, bTime, bMode;
   std::vector<Extendible> bodyVertices;
   int64_t frames = 0, rows = 0;
+  // flushes
+  double flushInterval = kDefaultFlushInterval;
+  Clock::time_point lastFlush;
+  int64_t flushes = 0;
+  WriterProfile profile;
 
-  void flush() { file.flush(H5F_SCOPE_GLOBAL); }
+  // The buffered rows as one block per dataset.
+  void writePending() {
+    if (pendingRows == 0) return;
+    const Clock::time_point start = Clock::now();
+    time.write();
+    steps.write();
+    bondsBroken.write();
+    for (Column<double>& e : energy) e.write();
+    residual.write();
+    for (BodySeries& b : bodies) {
+      for (Column<double>* c : {&b.position, &b.orientation, &b.velocity, &b.angularVelocity, &b.force, &b.torque, &b.drive})
+        c->write();
+    }
+    pendingRows = 0;
+    profile.series += secondsSince(start);
+  }
+  void flush() {
+    writePending();
+    const Clock::time_point start = Clock::now();
+    file.flush(H5F_SCOPE_GLOBAL);
+    lastFlush = Clock::now();
+    profile.flush += secondsSince(start);
+    ++profile.flushes;
+    ++flushes;
+  }
+  void flushIfDue() {
+    if (secondsSince(lastFlush) >= flushInterval) flush();
+  }
 };
 
-ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds)
+ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds,
+                           double flushInterval)
     : m_impl(std::make_unique<Impl>()) {
   Impl& m = *m_impl;
   m.path = path;
+  if (!(flushInterval >= 0.0) || !std::isfinite(flushInterval))
+    throw OutputError(path + ": flush interval = " + std::to_string(flushInterval) +
+                      " s: must be a finite number of seconds >= 0");
+  m.flushInterval = flushInterval;
   m.particles = writeParticles;
   m.bonds = writeBonds;
   guarded(path, "cannot create the result file", [&] {
@@ -171,18 +247,19 @@ ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, 
       m.vertexCounts.push_back(b.vertices.size());
       H5::Group s = sbodies.createGroup(b.name);
       const auto& D = H5::PredType::NATIVE_DOUBLE;
-      m.bodies.push_back({Extendible(s, "position", D, {3}, 256), Extendible(s, "orientation", D, {4}, 256),
-                          Extendible(s, "velocity", D, {3}, 256), Extendible(s, "angular_velocity", D, {3}, 256),
-                          Extendible(s, "force", D, {3}, 256), Extendible(s, "torque", D, {3}, 256),
-                          Extendible(s, "drive_displacement", D, {3}, 256)});
+      using C = Column<double>;
+      m.bodies.push_back({C(Extendible(s, "position", D, {3}, 256)), C(Extendible(s, "orientation", D, {4}, 256)),
+                          C(Extendible(s, "velocity", D, {3}, 256)), C(Extendible(s, "angular_velocity", D, {3}, 256)),
+                          C(Extendible(s, "force", D, {3}, 256)), C(Extendible(s, "torque", D, {3}, 256)),
+                          C(Extendible(s, "drive_displacement", D, {3}, 256))});
     }
-    m.time = Extendible(series, "time", H5::PredType::NATIVE_DOUBLE, {}, 1024);
-    m.steps = Extendible(series, "steps", H5::PredType::NATIVE_INT64, {}, 1024);
-    m.bondsBroken = Extendible(series, "bonds_broken", H5::PredType::NATIVE_INT64, {}, 1024);
+    m.time = Column<double>(Extendible(series, "time", H5::PredType::NATIVE_DOUBLE, {}, 1024));
+    m.steps = Column<int64_t>(Extendible(series, "steps", H5::PredType::NATIVE_INT64, {}, 1024));
+    m.bondsBroken = Column<int64_t>(Extendible(series, "bonds_broken", H5::PredType::NATIVE_INT64, {}, 1024));
     H5::Group en = series.createGroup("energy");
     for (const std::string& term : layout.energyTerms)
-      m.energy.push_back(Extendible(en, term, H5::PredType::NATIVE_DOUBLE, {}, 1024));
-    m.residual = Extendible(en, "residual", H5::PredType::NATIVE_DOUBLE, {}, 1024);
+      m.energy.push_back(Column<double>(Extendible(en, term, H5::PredType::NATIVE_DOUBLE, {}, 1024)));
+    m.residual = Column<double>(Extendible(en, "residual", H5::PredType::NATIVE_DOUBLE, {}, 1024));
     // Particles, spheres, bonds: fixed data.
     H5::Group parts = m.file.createGroup("/particles");
     m.particleCount = layout.particleId.size();
@@ -224,41 +301,51 @@ ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, 
       m.bodyVertices.push_back(Extendible(fb, layout.bodies[i].name, D, {m.vertexCounts[i], 3}, 1));
     m.flush();
   });
+  m.profile = WriterProfile{};  // the profile is of the appends, not of the set-up
 }
 
-ResultWriter::~ResultWriter() = default;
+ResultWriter::~ResultWriter() {
+  // A destructor must not throw: a run that failed to write has reported it already.
+  try {
+    m_impl->flush();
+  } catch (...) {
+  }
+}
 
 void ResultWriter::appendSeries(const SeriesRow& row) {
   Impl& m = *m_impl;
   guarded(m.path, "cannot write the time series", [&] {
-    m.time.append(&row.time);
-    m.steps.append(&row.steps);
-    m.bondsBroken.append(&row.bondsBroken);
-    for (size_t i = 0; i < m.energy.size() && i < row.energy.size(); ++i) m.energy[i].append(&row.energy[i]);
-    m.residual.append(&row.energyResidual);
+    const Clock::time_point start = Clock::now();
+    m.time.push(row.time);
+    m.steps.push(row.steps);
+    m.bondsBroken.push(row.bondsBroken);
+    // Every energy column gets a value so that all series datasets keep one row count.
+    for (size_t i = 0; i < m.energy.size(); ++i) m.energy[i].push(i < row.energy.size() ? row.energy[i] : std::nan(""));
+    m.residual.push(row.energyResidual);
     for (size_t b = 0; b < m.bodyCount; ++b) {
-      auto put3 = [](Extendible& e, const dem::Vec3& v) {
-        const double d[3] = {v.x(), v.y(), v.z()};
-        e.append(d);
-      };
-      put3(m.bodies[b].position, row.position[b]);
+      Impl::BodySeries& s = m.bodies[b];
+      s.position.push(row.position[b]);
       const dem::Quat& q = row.orientation[b];
       const double qd[4] = {q.w(), q.x(), q.y(), q.z()};
-      m.bodies[b].orientation.append(qd);
-      put3(m.bodies[b].velocity, row.velocity[b]);
-      put3(m.bodies[b].angularVelocity, row.angularVelocity[b]);
-      put3(m.bodies[b].force, row.force[b]);
-      put3(m.bodies[b].torque, row.torque[b]);
-      put3(m.bodies[b].drive, row.driveDisplacement[b]);
+      s.orientation.push(qd, 4);
+      s.velocity.push(row.velocity[b]);
+      s.angularVelocity.push(row.angularVelocity[b]);
+      s.force.push(row.force[b]);
+      s.torque.push(row.torque[b]);
+      s.drive.push(row.driveDisplacement[b]);
     }
     ++m.rows;
-    m.flush();
+    ++m.pendingRows;
+    m.profile.series += secondsSince(start);
+    if (m.pendingRows >= kSeriesBufferRows) m.writePending();
+    m.flushIfDue();
   });
 }
 
 void ResultWriter::appendFrame(const FrameData& f) {
   Impl& m = *m_impl;
   guarded(m.path, "cannot write a frame", [&] {
+    const Clock::time_point start = Clock::now();
     m.frameTime.append(&f.time);
     if (m.particles) {
       m.pPos.append(flat(f.particlePosition).data());
@@ -274,8 +361,14 @@ void ResultWriter::appendFrame(const FrameData& f) {
     }
     for (size_t b = 0; b < m.bodyVertices.size(); ++b) m.bodyVertices[b].append(flat(f.bodyVertices[b]).data());
     ++m.frames;
-    m.flush();
+    m.profile.frames += secondsSince(start);
+    m.flushIfDue();
   });
+}
+
+void ResultWriter::flush() {
+  Impl& m = *m_impl;
+  guarded(m.path, "cannot flush the result file", [&] { m.flush(); });
 }
 
 void ResultWriter::setStatus(const std::string& status) {
@@ -289,6 +382,8 @@ void ResultWriter::setStatus(const std::string& status) {
 
 int64_t ResultWriter::frameCount() const { return m_impl->frames; }
 int64_t ResultWriter::seriesCount() const { return m_impl->rows; }
+int64_t ResultWriter::flushCount() const { return m_impl->flushes; }
+const WriterProfile& ResultWriter::profile() const { return m_impl->profile; }
 
 std::vector<double> readResultSeries(const std::string& path, const std::string& dataset) {
   return guarded(path, ("cannot read " + dataset).c_str(), [&] {

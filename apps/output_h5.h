@@ -1,6 +1,9 @@
-// The HDF5 result file of a run (layout: docs/output.md). Written as the run goes: every
-// append is followed by a flush, so a run that dies leaves a readable file up to its last
-// output. HDF5 types stay in output_h5.cpp.
+// The HDF5 result file of a run (layout: docs/output.md). Written as the run goes, at a cost
+// that never dominates the step loop: time-series rows are kept in memory and written in
+// chunks of rows, frames are written when they come, and the file is flushed on a wall-clock
+// interval (flushInterval, default kDefaultFlushInterval) and at the end, not per append. A
+// run that dies leaves a readable file holding everything up to its last flush.
+// HDF5 types stay in output_h5.cpp.
 #pragma once
 
 #include <array>
@@ -18,6 +21,15 @@ namespace app {
 /// Schema version of the result file, root attribute `schema_version`. Bump on any change of
 /// the layout in docs/output.md.
 inline constexpr int kResultSchemaVersion = 1;
+
+/// Wall-clock time between two flushes of the result file (unit: s). A run that is killed
+/// loses at most the output of this long; a flush of the whole file takes about half a
+/// millisecond (docs/output.md), so 5 s keeps its share of the loop far below 1 %.
+inline constexpr double kDefaultFlushInterval = 5.0;
+
+/// Time-series rows kept in memory before they are written as one block (one hyperslab per
+/// dataset), unless the flush interval comes first.
+inline constexpr int64_t kSeriesBufferRows = 1024;
 
 /// Thrown when the result file cannot be created or written (path and HDF5 message).
 class OutputError : public std::runtime_error {
@@ -83,25 +95,46 @@ struct FrameData {
   std::vector<std::vector<dem::Vec3>> bodyVertices;  ///< per body, world positions (unit: m)
 };
 
+/// Wall-clock time the writer spent, accumulated (unit: s).
+struct WriterProfile {
+  double series = 0.0;   ///< buffering rows and writing the blocks of rows
+  double frames = 0.0;   ///< writing frames
+  double flush = 0.0;    ///< H5Fflush of the whole file
+  int64_t flushes = 0;   ///< flushes (the one at creation not counted)
+};
+
 /// The result file. Not copyable.
 class ResultWriter {
  public:
-  /// Creates `path` (truncating) and writes the fixed layout. Throws OutputError.
-  ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds);
+  /// Creates `path` (truncating), writes the fixed layout and flushes. `flushInterval`: the
+  /// wall-clock time between flushes (unit: s; 0: after every append). Throws OutputError.
+  ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds,
+               double flushInterval = kDefaultFlushInterval);
+  /// Writes the rows still in memory and flushes; errors are swallowed here (call setStatus
+  /// or flush first to see them).
   ~ResultWriter();
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
 
-  /// Appends one row to the time series and flushes. Throws OutputError.
+  /// Appends one row to the time series: kept in memory, written with the next block of
+  /// kSeriesBufferRows rows or the next flush. Flushes when the interval has passed. Throws
+  /// OutputError.
   void appendSeries(const SeriesRow& row);
-  /// Appends one frame and flushes. Throws OutputError.
+  /// Writes one frame now (not flushed); flushes when the interval has passed. Throws OutputError.
   void appendFrame(const FrameData& frame);
+  /// Writes the rows in memory and flushes the file: what has been appended is on disk.
+  /// Throws OutputError.
+  void flush();
   /// Sets the root attribute `status` ("running", "completed", "interrupted", "failed: ...")
-  /// and flushes.
+  /// and flushes (with the rows in memory).
   void setStatus(const std::string& status);
-  /// Frames and series rows written so far.
+  /// Frames and series rows appended so far (rows in memory included).
   int64_t frameCount() const;
   int64_t seriesCount() const;
+  /// Flushes so far, the one at creation included.
+  int64_t flushCount() const;
+  /// Time spent writing so far.
+  const WriterProfile& profile() const;
 
  private:
   struct Impl;

@@ -1,5 +1,7 @@
 // The output files: the HDF5 writer round trip (extendible datasets, schema version, status,
-// readable after every append), summary.json, the curve CSV and the XDMF index.
+// rows buffered and written in blocks, flushes on the clock only), summary.json with a nested
+// object, the curve CSV and the XDMF index. That a killed run leaves a readable file up to its
+// last flush is tested on the program itself (kill_test.cpp).
 #include "apps/output_files.h"
 #include "apps/output_h5.h"
 
@@ -93,7 +95,8 @@ TEST(OutputH5, WritesAndReadsBackWhileOpen) {
   for (int i = 0; i < 3; ++i) w.appendSeries(row(0.1 * i));
   w.appendFrame(frame(0.0));
   w.appendFrame(frame(0.2));
-  // Still open: what was written is on disk.
+  // Still open: after a flush what was appended is in the file.
+  w.flush();
   const std::vector<double> t = readResultSeries(path, "/series/time");
   ASSERT_EQ(t.size(), 3u);
   EXPECT_DOUBLE_EQ(t[2], 0.2);
@@ -117,6 +120,72 @@ TEST(OutputH5, WritesAndReadsBackWhileOpen) {
   EXPECT_NE(info.find("bonds broken:    1"), std::string::npos) << info;
 }
 
+// Rows are kept in memory and written in blocks of kSeriesBufferRows; with a long interval
+// nothing but the creation and the explicit calls flush, and every row comes back in order
+// across the block boundaries.
+TEST(OutputH5, RowsAreBufferedAndFlushedOnTheClockOnly) {
+  const fs::path dir = freshDir("agridem_output_h5_buffered");
+  const std::string path = (dir / "r.h5").string();
+  const int n = static_cast<int>(2 * kSeriesBufferRows + 17);
+  {
+    ResultWriter w(path, smallLayout(), true, true, 3600.0);
+    EXPECT_EQ(w.flushCount(), 1);  // at creation
+    for (int i = 0; i < n; ++i) {
+      w.appendSeries(row(1e-3 * i));
+      if (i % 100 == 0) w.appendFrame(frame(1e-3 * i));
+    }
+    EXPECT_EQ(w.flushCount(), 1);
+    EXPECT_EQ(w.seriesCount(), n);
+    EXPECT_GE(w.profile().series, 0.0);
+    w.setStatus("completed");
+    EXPECT_EQ(w.flushCount(), 2);
+  }
+  const std::vector<double> t = readResultSeries(path, "/series/time");
+  ASSERT_EQ(t.size(), static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) ASSERT_DOUBLE_EQ(t[static_cast<size_t>(i)], 1e-3 * i) << "row " << i;
+  const std::vector<double> force = readResultSeries(path, "/series/bodies/floor/force");
+  ASSERT_EQ(force.size(), 3u * static_cast<size_t>(n));
+  EXPECT_DOUBLE_EQ(force[3 * (kSeriesBufferRows + 5) + 2], 10.0 * 1e-3 * static_cast<double>(kSeriesBufferRows + 5));
+  const std::vector<double> orientation = readResultSeries(path, "/series/bodies/floor/orientation");
+  ASSERT_EQ(orientation.size(), 4u * static_cast<size_t>(n));
+  EXPECT_DOUBLE_EQ(orientation[4 * static_cast<size_t>(n - 1)], 1.0);  // w of the last row
+  EXPECT_EQ(readResultSeries(path, "/series/steps").size(), static_cast<size_t>(n));
+  EXPECT_EQ(readResultSeries(path, "/series/energy/total").size(), static_cast<size_t>(n));
+  EXPECT_EQ(readResultSeries(path, "/frames/time").size(), static_cast<size_t>((n + 99) / 100));
+  EXPECT_EQ(readResultAttribute(path, "status"), "completed");
+}
+
+// Interval 0: a flush after every append (the old behaviour, for a run that must lose
+// nothing); the destructor writes what is in memory.
+TEST(OutputH5, ZeroIntervalFlushesEveryAppendAndTheDestructorWritesTheRest) {
+  const fs::path dir = freshDir("agridem_output_h5_zero");
+  const std::string path = (dir / "r.h5").string();
+  {
+    ResultWriter w(path, smallLayout(), true, true, 0.0);
+    w.appendSeries(row(0.0));
+    w.appendSeries(row(0.1));
+    w.appendFrame(frame(0.1));
+    EXPECT_EQ(w.flushCount(), 4);
+  }
+  {
+    ResultWriter w(path, smallLayout(), true, true, 3600.0);
+    for (int i = 0; i < 5; ++i) w.appendSeries(row(0.1 * i));
+  }
+  EXPECT_EQ(readResultSeries(path, "/series/time").size(), 5u);
+  EXPECT_EQ(readResultAttribute(path, "status"), "running");
+}
+
+TEST(OutputH5, NegativeFlushIntervalIsAnOutputError) {
+  const fs::path dir = freshDir("agridem_output_h5_bad_interval");
+  try {
+    ResultWriter w((dir / "r.h5").string(), smallLayout(), true, true, -1.0);
+    FAIL() << "no error";
+  } catch (const OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find("flush interval = -1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be"), std::string::npos) << e.what();
+  }
+}
+
 TEST(OutputH5, UnwritablePathIsAnOutputError) {
   EXPECT_THROW(ResultWriter("/nonexistent-dir/x/r.h5", smallLayout(), true, true), OutputError);
   EXPECT_THROW(readResultSeries("/nonexistent-dir/r.h5", "/series/time"), OutputError);
@@ -129,6 +198,11 @@ TEST(OutputFiles, SummaryJsonCsvXdmf) {
   EXPECT_EQ(readText(dir / "summary.json"),
             "{\n  \"scenario\": \"a \\\"b\\\"\",\n  \"steps\": 12,\n  \"force_at_75pct_N\": null\n}\n");
   EXPECT_FALSE(fs::exists(dir / "summary.json.tmp"));
+  writeSummaryJson((dir / "nested.json").string(),
+                   {{"steps", 12.0, std::nullopt},
+                    SummaryValue::object("profile", {{"loop_s", 1.5, std::nullopt}, {"other_s", 0.25, std::nullopt}})});
+  EXPECT_EQ(readText(dir / "nested.json"),
+            "{\n  \"steps\": 12,\n  \"profile\": {\n    \"loop_s\": 1.5,\n    \"other_s\": 0.25\n  }\n}\n");
   writeCurveCsv((dir / "c.csv").string(), {"x", "y"}, {{0, 1}, {0.5, 2.25}});
   EXPECT_EQ(readText(dir / "c.csv"), "x,y\n0,1\n0.5,2.25\n");
   XdmfLayout x;
