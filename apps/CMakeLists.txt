@@ -11,6 +11,7 @@ add_library(agridem_io
   scenario_yaml.cpp
   output_h5.cpp
   output_files.cpp
+  run_profile.cpp
   runner.cpp
   mesh_report.cpp
 )

@@ -1,5 +1,6 @@
 // agridem: the command-line program (docs/cli.md).
 //   agridem run SCENARIO [-o DIR] [--threads N] [--speedup X | --real-rate] [--steps N]
+//               [--duration T] [--flush-interval S] [--profile] [-q]
 //   agridem check SCENARIO
 //   agridem mesh FILE [--unit mm] [--density 7850]
 //   agridem info RESULT.h5
@@ -46,7 +47,8 @@ int main(int argc, char** argv) {
   int threads = 1;
   double density = 7850.0;
   std::optional<double> speedup;
-  bool realRate = false, quiet = false;
+  bool realRate = false, quiet = false, profile = false;
+  double flushInterval = app::kDefaultFlushInterval;
   std::optional<long long> maxSteps;
   std::optional<double> duration;
 
@@ -60,6 +62,10 @@ int main(int argc, char** argv) {
   run->add_option("--steps", maxSteps, "stop after this many steps")->check(CLI::PositiveNumber);
   run->add_option("--duration", duration, "simulated time in seconds (overrides solver.duration)")->check(CLI::PositiveNumber);
   run->add_flag("-q,--quiet", quiet, "no progress output");
+  run->add_option("--flush-interval", flushInterval,
+                  "seconds of wall-clock time between flushes of the result file (0: after every row)")
+      ->check(CLI::Range(0.0, 1e6));
+  run->add_flag("--profile", profile, "print the seconds of each stage of the step loop at the end");
 
   CLI::App* check = cli.add_subcommand("check", "validate a scenario without running it");
   check->add_option("scenario", scenarioPath, "scenario file (YAML)")->required();
@@ -109,6 +115,8 @@ int main(int argc, char** argv) {
       if (maxSteps) opt.maxSteps = *maxSteps;
       opt.duration = duration;
       opt.quiet = quiet;
+      opt.flushInterval = flushInterval;
+      opt.printProfile = profile;
       opt.progressOnTerminal = isatty(STDERR_FILENO) != 0;
       opt.stopRequested = &g_stopRequested;
       std::signal(SIGINT, onStopSignal);

@@ -59,18 +59,30 @@ std::string jsonEscape(const std::string& s) {
   return out;
 }
 
-void writeSummaryJson(const std::string& path, const std::vector<SummaryValue>& entries) {
-  std::ostringstream out;
+namespace {
+
+// `entries` as the members of a JSON object, two spaces per level of `depth`.
+void writeJsonObject(std::ostream& out, const std::vector<SummaryValue>& entries, int depth) {
+  const std::string indent(static_cast<size_t>(2 * depth), ' ');
   out << "{\n";
   for (size_t i = 0; i < entries.size(); ++i) {
     const SummaryValue& e = entries[i];
-    out << "  \"" << jsonEscape(e.key) << "\": ";
-    if (e.text) out << "\"" << jsonEscape(*e.text) << "\"";
+    out << indent << "  \"" << jsonEscape(e.key) << "\": ";
+    if (e.isObject) writeJsonObject(out, e.members, depth + 1);
+    else if (e.text) out << "\"" << jsonEscape(*e.text) << "\"";
     else if (e.number) out << number(*e.number);
     else out << "null";
     out << (i + 1 < entries.size() ? ",\n" : "\n");
   }
-  out << "}\n";
+  out << indent << "}";
+}
+
+}  // namespace
+
+void writeSummaryJson(const std::string& path, const std::vector<SummaryValue>& entries) {
+  std::ostringstream out;
+  writeJsonObject(out, entries, 0);
+  out << "\n";
   writeAtomically(path, out.str());
 }
 

@@ -10,15 +10,28 @@
 
 namespace app {
 
-/// One value of summary.json: a number, a text, or null (a quantity the run did not reach,
-/// such as the force at 75 % deflection of a run stopped earlier).
+/// One value of summary.json: a number, a text, null (a quantity the run did not reach, such
+/// as the force at 75 % deflection of a run stopped earlier), or an object of further values
+/// (`members`, when `isObject`; e.g. the run's "profile").
 struct SummaryValue {
+  SummaryValue(std::string k, std::optional<double> n, std::optional<std::string> t)
+      : key(std::move(k)), number(n), text(std::move(t)) {}
+  /// An object value: `m` as its members, in this order.
+  static SummaryValue object(std::string k, std::vector<SummaryValue> m) {
+    SummaryValue v(std::move(k), std::nullopt, std::nullopt);
+    v.isObject = true;
+    v.members = std::move(m);
+    return v;
+  }
   std::string key;
   std::optional<double> number;
   std::optional<std::string> text;
+  bool isObject = false;
+  std::vector<SummaryValue> members;
 };
 
-/// Writes `entries` as a flat JSON object to `path` (temp + rename). Throws OutputError.
+/// Writes `entries` as a JSON object to `path` (temp + rename), an object value as a nested
+/// object. Throws OutputError.
 void writeSummaryJson(const std::string& path, const std::vector<SummaryValue>& entries);
 
 /// Writes a CSV with a header line and one row per point (temp + rename). Throws OutputError.

@@ -15,6 +15,7 @@
 
 #include "apps/output_files.h"
 #include "apps/output_h5.h"
+#include "apps/run_profile.h"
 #include "coupling/simulation.h"
 #include "dem/dem.h"
 #include "dem/specimen.h"
@@ -375,7 +376,7 @@ std::vector<std::string> summaryKeys(TestKind kind) {
   std::vector<std::string> keys = {"scenario", "status", "steps", "simulated_time_s", "wall_time_s",
                                    "time_step_s", "particle_count", "bond_count", "bonds_broken",
                                    "energy_residual_relative", "loading_speedup", "threads",
-                                   "large_overlap_steps"};
+                                   "large_overlap_steps", "profile"};
   switch (kind) {
     case TestKind::Bending:
       keys.insert(keys.end(), {"peak_force_N", "displacement_at_peak_m", "real_loading_speed_m_s",
@@ -483,7 +484,8 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
 
   std::unique_ptr<ResultWriter> writer;
   try {
-    writer = std::make_unique<ResultWriter>(report.resultFile, layout, def.output.particles, def.output.bonds);
+    writer = std::make_unique<ResultWriter>(report.resultFile, layout, def.output.particles, def.output.bonds,
+                                            options.flushInterval);
   } catch (const OutputError& e) {
     report.exitCode = kExitOutput;
     report.message = e.what();
@@ -517,6 +519,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
     return testBody >= 0 ? mach.drivePosition(testBody).dot(def.test.direction) : 0.0;
   };
 
+  LoopTimers timers;
   auto makeRow = [&](SeriesRow& row) {
     row.time = sim->time();
     row.steps = world.stepCount();
@@ -532,9 +535,15 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
       row.torque.push_back(wr.torque);
       row.driveDisplacement.push_back(mach.drivePosition(b));
     }
-    const coupling::EnergyLedger ledger = sim->energyLedger();
-    row.energy = ledgerValues(ledger);
-    row.energyResidual = ledger.residual;
+    double ledgerSeconds = 0.0;
+    {
+      const ScopedTimer timer(ledgerSeconds);
+      const coupling::EnergyLedger ledger = sim->energyLedger();
+      row.energy = ledgerValues(ledger);
+      row.energyResidual = ledger.residual;
+    }
+    timers.ledger += ledgerSeconds;
+    timers.seriesRows -= ledgerSeconds;  // makeRow runs inside the series-row timer
   };
   auto makeFrame = [&](FrameData& f) {
     f.time = sim->time();
@@ -566,11 +575,17 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   std::vector<double> frameTimes;
   auto writeOutput = [&](bool frame) {
     SeriesRow row;
-    makeRow(row);
+    {
+      const ScopedTimer timer(timers.seriesRows);
+      makeRow(row);
+    }
     writer->appendSeries(row);
     if (frame) {
       FrameData f;
-      makeFrame(f);
+      {
+        const ScopedTimer timer(timers.frames);
+        makeFrame(f);
+      }
       writer->appendFrame(f);
       frameTimes.push_back(f.time);
     }
@@ -626,6 +641,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
       ++steps;
       const double t = sim->time();
       // Per-step measurements.
+      const auto measureStart = std::chrono::steady_clock::now();
       const double f = testForce();
       if (testBody >= 0 && f > peakForce) {
         peakForce = f;
@@ -660,6 +676,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
         ++largeOverlapSteps;
         stepStatus = dem::kStepOk;
       }
+      timers.measurements += std::chrono::duration<double>(std::chrono::steady_clock::now() - measureStart).count();
       if (stepStatus != dem::kStepOk) {
         status = "failed: " + sim->statusMessage();
         report.exitCode = kExitNumerical;
@@ -755,6 +772,9 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
     }
     case TestKind::None: break;
   }
+  const RunProfile profile = collectProfile(world.profile(), sim->profile(), writer->profile(), timers, wallTime, report.steps);
+  s.push_back(profileSummary(profile));
+  if (options.printProfile) log << formatProfile(profile);
   try {
     writeSummaryJson((fs::path(report.outputDir) / "summary.json").string(), s);
     writeCurveCsv((fs::path(report.outputDir) / (def.name + "_curve.csv")).string(), curveHeader, curve);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/output_h5.h"
 #include "apps/scenario.h"
 
 namespace app {
@@ -33,6 +34,9 @@ struct RunOptions {
   int threads = 1;                            ///< requested worker threads
   bool progressOnTerminal = false;            ///< one updating line (true) or plain lines
   bool quiet = false;                         ///< no progress at all
+  /// Wall-clock time between flushes of the result file (unit: s; 0: after every append).
+  double flushInterval = kDefaultFlushInterval;
+  bool printProfile = false;                  ///< the profile table (run_profile.h) at the end
   std::ostream* log = nullptr;                ///< progress and messages; nullptr: std::cerr
   const std::atomic<bool>* stopRequested = nullptr;  ///< checked between steps
 };
