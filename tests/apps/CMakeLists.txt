@@ -11,3 +11,9 @@ add_dependencies(apps_cli_test agridem)
 agridem_add_test(apps_new_cutter_test SOURCES new_cutter_test.cpp LIBS agridem_io)
 # The Charpy arm's sweep against the gripper and the fixing unit (a few seconds).
 agridem_add_test(apps_rig_clearance_test SOURCES rig_clearance_test.cpp LIBS agridem_io)
+# A run killed with SIGKILL leaves a readable, consistent result file (a second or two).
+find_package(HDF5 REQUIRED COMPONENTS CXX)
+agridem_add_test(apps_kill_test SOURCES kill_test.cpp LIBS agridem_io ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+target_include_directories(apps_kill_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(apps_kill_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>" ${HDF5_DEFINITIONS})
+add_dependencies(apps_kill_test agridem)

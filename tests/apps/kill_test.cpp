@@ -1,0 +1,144 @@
+// The promise of the result file (docs/output.md): a run that is killed outright (SIGKILL: no
+// handler, no last write) leaves a file that opens and holds a consistent prefix of the run,
+// everything up to its last flush. The program runs as a child with a short flush interval;
+// the test waits until rows have reached the disk, kills it, and reads the file with the
+// HDF5 C++ API.
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <H5Cpp.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "apps/output_h5.h"
+
+namespace app {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kCli = AGRIDEM_CLI;
+const std::string kSource = AGRIDEM_SOURCE_DIR;
+
+// Every dataset below `group` (recursively), by path, with its length along the first axis.
+void collectRows(H5::Group& group, const std::string& path, std::map<std::string, hsize_t>& rows) {
+  for (hsize_t i = 0; i < group.getNumObjs(); ++i) {
+    const std::string name = group.getObjnameByIdx(i);
+    const std::string child = path + "/" + name;
+    if (group.getObjTypeByIdx(i) == H5G_GROUP) {
+      H5::Group g = group.openGroup(name);
+      collectRows(g, child, rows);
+    } else {
+      H5::DataSpace space = group.openDataSet(name).getSpace();
+      std::vector<hsize_t> dims(static_cast<size_t>(space.getSimpleExtentNdims()));
+      space.getSimpleExtentDims(dims.data());
+      rows[child] = dims.at(0);
+    }
+  }
+}
+
+// The first-axis lengths of all datasets under `group` of the file at `path`.
+std::map<std::string, hsize_t> rowsUnder(const std::string& path, const std::string& group) {
+  H5::H5File file(path, H5F_ACC_RDONLY);
+  H5::Group g = file.openGroup(group);
+  std::map<std::string, hsize_t> rows;
+  collectRows(g, group, rows);
+  return rows;
+}
+
+// Rows of /series/time while the writer has the file open, 0 while it cannot be read.
+size_t seriesRowsNow(const std::string& path) {
+  try {
+    return readResultSeries(path, "/series/time").size();
+  } catch (const OutputError&) {
+    return 0;
+  }
+}
+
+TEST(KilledRun, LeavesAReadableFileUpToItsLastFlush) {
+  // The writer holds HDF5's lock on the file; a reader that does not ask for one may read it.
+  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
+  H5::Exception::dontPrint();
+  const fs::path dir = fs::path(testing::TempDir()) / "agridem_kill";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string scenario = kSource + "/scenarios/demo_settle.yaml";
+  const std::string out = (dir / "out").string();
+  const std::string h5 = out + "/demo_settle.h5";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    if (devnull >= 0) {
+      dup2(devnull, 1);
+      dup2(devnull, 2);
+    }
+    // Far longer than the test waits: the run is always killed in the middle.
+    execl(kCli.c_str(), kCli.c_str(), "run", scenario.c_str(), "-o", out.c_str(), "--duration", "1000",
+          "--flush-interval", "0.05", "-q", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Until rows are on disk (a flush after the one at creation, which has none), then a little
+  // longer so that the kill falls between later flushes, with frames and rows written since.
+  size_t seenRows = 0;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (seenRows < 3 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    seenRows = fs::exists(h5) ? seriesRowsNow(h5) : 0;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(230));
+  kill(pid, SIGKILL);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
+  ASSERT_GE(seenRows, 3u) << "no rows reached the file within 60 s (flush interval 0.05 s)";
+
+  // The file opens; it says it never finished.
+  EXPECT_EQ(readResultAttribute(h5, "status"), "running");
+  // Every time-series dataset has the same rows, at least those seen before the kill.
+  const std::map<std::string, hsize_t> series = rowsUnder(h5, "/series");
+  ASSERT_GE(series.size(), 5u);
+  const hsize_t rows = series.at("/series/time");
+  EXPECT_GE(rows, seenRows);
+  for (const auto& [name, n] : series) EXPECT_EQ(n, rows) << name;
+  // Times and step counts increase row by row.
+  const std::vector<double> t = readResultSeries(h5, "/series/time");
+  const std::vector<double> steps = readResultSeries(h5, "/series/steps");
+  ASSERT_EQ(t.size(), rows);
+  ASSERT_EQ(steps.size(), rows);
+  EXPECT_EQ(t.front(), 0.0);
+  for (size_t i = 1; i < t.size(); ++i) {
+    ASSERT_GT(t[i], t[i - 1]) << "row " << i;
+    ASSERT_GT(steps[i], steps[i - 1]) << "row " << i;
+  }
+  // Every frame dataset has the same frames; each frame's time is one of the rows' (a frame is
+  // written with its row), so the frames are a prefix of the same run.
+  const std::map<std::string, hsize_t> frames = rowsUnder(h5, "/frames");
+  const hsize_t frameCount = frames.at("/frames/time");
+  EXPECT_GE(frameCount, 1u);
+  for (const auto& [name, n] : frames) EXPECT_EQ(n, frameCount) << name;
+  const std::vector<double> ft = readResultSeries(h5, "/frames/time");
+  size_t row = 0;
+  for (size_t f = 0; f < ft.size(); ++f) {
+    while (row < t.size() && t[row] < ft[f]) ++row;
+    ASSERT_LT(row, t.size()) << "frame " << f << " at t = " << ft[f] << " s has no series row";
+    EXPECT_EQ(t[row], ft[f]) << "frame " << f;
+  }
+  // The particle states of the last frame are whole: finite everywhere.
+  const std::vector<double> positions = readResultSeries(h5, "/frames/particle_position");
+  ASSERT_EQ(positions.size() % frameCount, 0u);
+  for (double x : positions) ASSERT_TRUE(std::isfinite(x));
+}
+
+}  // namespace
+}  // namespace app
