@@ -23,8 +23,8 @@ namespace app {
 inline constexpr int kResultSchemaVersion = 1;
 
 /// Wall-clock time between two flushes of the result file (unit: s). A run that is killed
-/// loses at most the output of this long; a flush of the whole file takes about half a
-/// millisecond (docs/output.md), so 5 s keeps its share of the loop far below 1 %.
+/// loses at most the output of this long; a flush takes a few tenths of a millisecond in the
+/// Charpy case (docs/performance.md §7), so every 5 s it costs nothing measurable.
 inline constexpr double kDefaultFlushInterval = 5.0;
 
 /// Time-series rows kept in memory before they are written as one block (one hyperslab per

@@ -92,8 +92,21 @@ TEST(Cli, RunCheckInfo) {
   const fs::path dir = freshDir("agridem_cli_run");
   const std::string scenario = kSource + "/scenarios/demo_settle.yaml";
   EXPECT_EQ(runCli("check " + scenario).exitCode, kExitOk);
-  const Result run = runCli("run " + scenario + " --steps 50 -o " + (dir / "out").string());
+  const Result run = runCli("run " + scenario + " --steps 50 --profile -o " + (dir / "out").string());
   ASSERT_EQ(run.exitCode, kExitOk) << run.output;
+  // --profile: the table at the end; summary.json has the same stages either way.
+  EXPECT_NE(run.output.find("profile: 50 DEM steps in "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("  DEM pair forces "), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("  output: flushes "), std::string::npos) << run.output;
+  {
+    std::ifstream in(dir / "out/summary.json");
+    std::stringstream text;
+    text << in.rdbuf();
+    const std::string json = text.str();
+    EXPECT_NE(json.find("\"profile\": {"), std::string::npos) << json;
+    EXPECT_NE(json.find("    \"dem_pair_forces_s\": "), std::string::npos) << json;
+    EXPECT_NE(json.find("    \"output_flush_s\": "), std::string::npos) << json;
+  }
   EXPECT_TRUE(fs::exists(dir / "out/demo_settle.h5"));
   EXPECT_TRUE(fs::exists(dir / "out/demo_settle.xdmf"));
   EXPECT_TRUE(fs::exists(dir / "out/demo_settle_curve.csv"));

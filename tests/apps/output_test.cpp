@@ -4,12 +4,14 @@
 // last flush is tested on the program itself (kill_test.cpp).
 #include "apps/output_files.h"
 #include "apps/output_h5.h"
+#include "apps/run_profile.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace app {
@@ -216,6 +218,63 @@ TEST(OutputFiles, SummaryJsonCsvXdmf) {
   EXPECT_NE(xdmf.find("r.h5:/frames/sphere_position"), std::string::npos);
   EXPECT_NE(xdmf.find("r.h5:/bodies/floor/triangles"), std::string::npos);
   EXPECT_NE(xdmf.find("<DataItem Dimensions=\"3 3\" Format=\"XML\">1 0 0 1 1 1 1 2 3</DataItem>"), std::string::npos);
+}
+
+// The profile's stages are disjoint and add up to the loop: the DEM's remainder is the
+// coupling's DEM clock minus the DEM's stages, "other" the loop minus every stage; the
+// writer's and the runner's parts of the output add.
+TEST(RunProfile, StagesAddUpToTheLoop) {
+  dem::StepProfile d;
+  d.integrate = 0.10;
+  d.walls = 0.01;
+  d.broadphase = 0.05;
+  d.pairForces = 0.20;
+  d.wallForces = 0.04;
+  d.bondForces = 0.30;
+  d.rebuildCount = 7;
+  coupling::CouplingProfile c;
+  c.dem = 0.75;  // 0.05 more than the DEM's stages
+  c.machine = 0.02;
+  c.coupling = 0.01;
+  WriterProfile w;
+  w.series = 0.003;
+  w.frames = 0.002;
+  w.flush = 0.004;
+  w.flushes = 2;
+  LoopTimers t;
+  t.measurements = 0.006;
+  t.ledger = 0.005;
+  t.seriesRows = 0.001;
+  t.frames = 0.002;
+  const RunProfile p = collectProfile(d, c, w, t, 1.0, 4000);
+  std::map<std::string, double> s;
+  for (const ProfileStage& stage : p.stages) s[stage.key] = stage.seconds;
+  EXPECT_DOUBLE_EQ(s.at("dem_pair_forces_s"), 0.20);
+  EXPECT_DOUBLE_EQ(s.at("dem_bond_forces_s"), 0.30);
+  EXPECT_NEAR(s.at("dem_other_s"), 0.05, 1e-12);
+  EXPECT_DOUBLE_EQ(s.at("machine_s"), 0.02);
+  EXPECT_DOUBLE_EQ(s.at("output_series_s"), 0.004);
+  EXPECT_DOUBLE_EQ(s.at("output_frames_s"), 0.004);
+  EXPECT_DOUBLE_EQ(s.at("output_flush_s"), 0.004);
+  // 0.75 + 0.02 + 0.01 + 0.006 + 0.005 + 0.004 * 3 = 0.803
+  EXPECT_NEAR(s.at("other_s"), 0.197, 1e-12);
+  double sum = 0.0;
+  for (const ProfileStage& stage : p.stages) sum += stage.seconds;
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_EQ(p.flushes, 2);
+  EXPECT_EQ(p.neighbourRebuilds, 7);
+  // The table: seconds, % of the loop, us per DEM step (0.2 s / 4000 steps = 50 us).
+  const std::string table = formatProfile(p);
+  EXPECT_NE(table.find("profile: 4000 DEM steps in 1.000 s (7 neighbour rebuilds, 2 flushes)"), std::string::npos) << table;
+  EXPECT_NE(table.find("DEM pair forces            0.2000     20.0        50.00"), std::string::npos) << table;
+  EXPECT_NE(table.find("loop                       1.0000    100.0       250.00"), std::string::npos) << table;
+  // summary.json's object: every stage under its key.
+  const SummaryValue v = profileSummary(p);
+  EXPECT_TRUE(v.isObject);
+  EXPECT_EQ(v.key, "profile");
+  ASSERT_EQ(v.members.size(), 4 + p.stages.size());
+  EXPECT_EQ(v.members[0].key, "loop_s");
+  EXPECT_EQ(v.members.back().key, "other_s");
 }
 
 }  // namespace
