@@ -2,3 +2,4 @@
 # .cmake file.
 include(${CMAKE_CURRENT_LIST_DIR}/cases.cmake OPTIONAL)
 include(${CMAKE_CURRENT_LIST_DIR}/bonded.cmake OPTIONAL)
+include(${CMAKE_CURRENT_LIST_DIR}/output.cmake OPTIONAL)
