@@ -1,8 +1,9 @@
 // The promise of the result file (docs/output.md): a run that is killed outright (SIGKILL: no
 // handler, no last write) leaves a file that opens and holds a consistent prefix of the run,
-// everything up to its last flush. The program runs as a child with a short flush interval;
-// the test waits until rows have reached the disk, kills it, and reads the file with the
-// HDF5 C++ API.
+// everything up to its last flush. The program runs as a child with a flush interval of
+// 0.5 s; the test waits until rows have reached the disk, kills it half an interval later
+// (rows and frames have been written since, and no flush is under way: a kill during a flush
+// is outside the promise), and reads the file with the HDF5 C++ API.
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -85,23 +86,23 @@ TEST(KilledRun, LeavesAReadableFileUpToItsLastFlush) {
     }
     // Far longer than the test waits: the run is always killed in the middle.
     execl(kCli.c_str(), kCli.c_str(), "run", scenario.c_str(), "-o", out.c_str(), "--duration", "1000",
-          "--flush-interval", "0.05", "-q", static_cast<char*>(nullptr));
+          "--flush-interval", "0.5", "-q", static_cast<char*>(nullptr));
     _exit(127);
   }
-  // Until rows are on disk (a flush after the one at creation, which has none), then a little
-  // longer so that the kill falls between later flushes, with frames and rows written since.
+  // Until rows are on disk (a flush after the one at creation, which has none), then half a
+  // flush interval longer, so that the kill falls between two flushes.
   size_t seenRows = 0;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
   while (seenRows < 3 && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     seenRows = fs::exists(h5) ? seriesRowsNow(h5) : 0;
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(230));
+  std::this_thread::sleep_for(std::chrono::milliseconds(250));
   kill(pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "the run ended before it was killed";
-  ASSERT_GE(seenRows, 3u) << "no rows reached the file within 60 s (flush interval 0.05 s)";
+  ASSERT_GE(seenRows, 3u) << "no rows reached the file within 60 s (flush interval 0.5 s)";
 
   // The file opens; it says it never finished.
   EXPECT_EQ(readResultAttribute(h5, "status"), "running");
