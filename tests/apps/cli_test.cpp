@@ -43,12 +43,26 @@ Result runCli(const std::string& args) {
   return r;
 }
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+// A folder of this test process alone (other builds' tests share the temporary folder),
+// emptied at the start and removed at the end.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& name)
+      : m_path(fs::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()))) {
+    fs::remove_all(m_path);
+    fs::create_directories(m_path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(m_path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return m_path; }
+
+ private:
+  fs::path m_path;
+};
 
 void writeFile(const fs::path& p, const std::string& text) {
   std::ofstream out(p);
@@ -64,7 +78,8 @@ TEST(Cli, UsageErrors) {
 }
 
 TEST(Cli, InvalidScenarioWritesNothing) {
-  const fs::path dir = freshDir("agridem_cli_invalid");
+  const ScratchDir scratch("agridem_cli_invalid");
+  const fs::path& dir = scratch.path();
   writeFile(dir / "bad.yaml", "materials:\n  a: {density: 1000 kg/m^3, shear_modulus: 1 MPa, poisson: 0.7}\n");
   const Result check = runCli("check " + (dir / "bad.yaml").string());
   EXPECT_EQ(check.exitCode, kExitInvalidInput);
@@ -89,7 +104,8 @@ TEST(Cli, MeshReport) {
 }
 
 TEST(Cli, RunCheckInfo) {
-  const fs::path dir = freshDir("agridem_cli_run");
+  const ScratchDir scratch("agridem_cli_run");
+  const fs::path& dir = scratch.path();
   const std::string scenario = kSource + "/scenarios/demo_settle.yaml";
   EXPECT_EQ(runCli("check " + scenario).exitCode, kExitOk);
   const Result run = runCli("run " + scenario + " --steps 50 --profile -o " + (dir / "out").string());
@@ -118,7 +134,8 @@ TEST(Cli, RunCheckInfo) {
 }
 
 TEST(Cli, NumericalTroubleStopsWithItsCode) {
-  const fs::path dir = freshDir("agridem_cli_trouble");
+  const ScratchDir scratch("agridem_cli_trouble");
+  const fs::path& dir = scratch.path();
   // Two spheres overlapping by half a radius at the start: the first step flags the overlap.
   writeFile(dir / "overlap.yaml", R"(
 materials:
@@ -141,7 +158,8 @@ solver: {time_step: auto, duration: 10 ms}
 }
 
 TEST(Cli, InterruptKeepsAReadableResult) {
-  const fs::path dir = freshDir("agridem_cli_interrupt");
+  const ScratchDir scratch("agridem_cli_interrupt");
+  const fs::path& dir = scratch.path();
   const std::string scenario = kSource + "/scenarios/demo_settle.yaml";
   const std::string out = (dir / "out").string();
   const pid_t pid = fork();

@@ -31,6 +31,27 @@ namespace fs = std::filesystem;
 const std::string kCli = AGRIDEM_CLI;
 const std::string kSource = AGRIDEM_SOURCE_DIR;
 
+// A folder of this test process alone (other builds' tests share the temporary folder),
+// emptied at the start and removed at the end.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& name)
+      : m_path(fs::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()))) {
+    fs::remove_all(m_path);
+    fs::create_directories(m_path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(m_path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return m_path; }
+
+ private:
+  fs::path m_path;
+};
+
 // Every dataset below `group` (recursively), by path, with its length along the first axis.
 void collectRows(H5::Group& group, const std::string& path, std::map<std::string, hsize_t>& rows) {
   for (hsize_t i = 0; i < group.getNumObjs(); ++i) {
@@ -70,9 +91,8 @@ TEST(KilledRun, LeavesAReadableFileUpToItsLastFlush) {
   // The writer holds HDF5's lock on the file; a reader that does not ask for one may read it.
   setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
   H5::Exception::dontPrint();
-  const fs::path dir = fs::path(testing::TempDir()) / "agridem_kill";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+  const ScratchDir scratch("agridem_kill");
+  const fs::path& dir = scratch.path();
   const std::string scenario = kSource + "/scenarios/demo_settle.yaml";
   const std::string out = (dir / "out").string();
   const std::string h5 = out + "/demo_settle.h5";

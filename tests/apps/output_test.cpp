@@ -6,6 +6,8 @@
 #include "apps/output_h5.h"
 #include "apps/run_profile.h"
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -19,12 +21,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+// A folder of this test process alone (other builds' tests share the temporary folder),
+// emptied at the start and removed at the end.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& name)
+      : m_path(fs::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()))) {
+    fs::remove_all(m_path);
+    fs::create_directories(m_path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(m_path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return m_path; }
+
+ private:
+  fs::path m_path;
+};
 
 std::string readText(const fs::path& p) {
   std::ifstream in(p);
@@ -88,7 +104,8 @@ FrameData frame(double t) {
 }
 
 TEST(OutputH5, WritesAndReadsBackWhileOpen) {
-  const fs::path dir = freshDir("agridem_output_h5");
+  const ScratchDir scratch("agridem_output_h5");
+  const fs::path& dir = scratch.path();
   const std::string path = (dir / "r.h5").string();
   ResultWriter w(path, smallLayout(), true, true);
   // Readable right after creation, before any row: the writer flushes.
@@ -126,7 +143,8 @@ TEST(OutputH5, WritesAndReadsBackWhileOpen) {
 // nothing but the creation and the explicit calls flush, and every row comes back in order
 // across the block boundaries.
 TEST(OutputH5, RowsAreBufferedAndFlushedOnTheClockOnly) {
-  const fs::path dir = freshDir("agridem_output_h5_buffered");
+  const ScratchDir scratch("agridem_output_h5_buffered");
+  const fs::path& dir = scratch.path();
   const std::string path = (dir / "r.h5").string();
   const int n = static_cast<int>(2 * kSeriesBufferRows + 17);
   {
@@ -160,7 +178,8 @@ TEST(OutputH5, RowsAreBufferedAndFlushedOnTheClockOnly) {
 // Interval 0: a flush after every append (the old behaviour, for a run that must lose
 // nothing); the destructor writes what is in memory.
 TEST(OutputH5, ZeroIntervalFlushesEveryAppendAndTheDestructorWritesTheRest) {
-  const fs::path dir = freshDir("agridem_output_h5_zero");
+  const ScratchDir scratch("agridem_output_h5_zero");
+  const fs::path& dir = scratch.path();
   const std::string path = (dir / "r.h5").string();
   {
     ResultWriter w(path, smallLayout(), true, true, 0.0);
@@ -178,7 +197,8 @@ TEST(OutputH5, ZeroIntervalFlushesEveryAppendAndTheDestructorWritesTheRest) {
 }
 
 TEST(OutputH5, NegativeFlushIntervalIsAnOutputError) {
-  const fs::path dir = freshDir("agridem_output_h5_bad_interval");
+  const ScratchDir scratch("agridem_output_h5_bad_interval");
+  const fs::path& dir = scratch.path();
   try {
     ResultWriter w((dir / "r.h5").string(), smallLayout(), true, true, -1.0);
     FAIL() << "no error";
@@ -194,7 +214,8 @@ TEST(OutputH5, UnwritablePathIsAnOutputError) {
 }
 
 TEST(OutputFiles, SummaryJsonCsvXdmf) {
-  const fs::path dir = freshDir("agridem_output_files");
+  const ScratchDir scratch("agridem_output_files");
+  const fs::path& dir = scratch.path();
   writeSummaryJson((dir / "summary.json").string(),
                    {{"scenario", std::nullopt, std::string("a \"b\"")}, {"steps", 12.0, std::nullopt}, {"force_at_75pct_N", std::nullopt, std::nullopt}});
   EXPECT_EQ(readText(dir / "summary.json"),
