@@ -1,13 +1,19 @@
 // The output files: the HDF5 writer round trip (extendible datasets, schema version, status,
-// readable after every append), summary.json, the curve CSV and the XDMF index.
+// rows buffered and written in blocks, flushes on the clock only), summary.json with a nested
+// object, the curve CSV and the XDMF index. That a killed run leaves a readable file up to its
+// last flush is tested on the program itself (kill_test.cpp).
 #include "apps/output_files.h"
 #include "apps/output_h5.h"
+#include "apps/run_profile.h"
+
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace app {
@@ -15,12 +21,26 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
+// A folder of this test process alone (other builds' tests share the temporary folder),
+// emptied at the start and removed at the end.
+class ScratchDir {
+ public:
+  explicit ScratchDir(const std::string& name)
+      : m_path(fs::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()))) {
+    fs::remove_all(m_path);
+    fs::create_directories(m_path);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(m_path, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return m_path; }
+
+ private:
+  fs::path m_path;
+};
 
 std::string readText(const fs::path& p) {
   std::ifstream in(p);
@@ -84,7 +104,8 @@ FrameData frame(double t) {
 }
 
 TEST(OutputH5, WritesAndReadsBackWhileOpen) {
-  const fs::path dir = freshDir("agridem_output_h5");
+  const ScratchDir scratch("agridem_output_h5");
+  const fs::path& dir = scratch.path();
   const std::string path = (dir / "r.h5").string();
   ResultWriter w(path, smallLayout(), true, true);
   // Readable right after creation, before any row: the writer flushes.
@@ -93,7 +114,8 @@ TEST(OutputH5, WritesAndReadsBackWhileOpen) {
   for (int i = 0; i < 3; ++i) w.appendSeries(row(0.1 * i));
   w.appendFrame(frame(0.0));
   w.appendFrame(frame(0.2));
-  // Still open: what was written is on disk.
+  // Still open: after a flush what was appended is in the file.
+  w.flush();
   const std::vector<double> t = readResultSeries(path, "/series/time");
   ASSERT_EQ(t.size(), 3u);
   EXPECT_DOUBLE_EQ(t[2], 0.2);
@@ -117,18 +139,93 @@ TEST(OutputH5, WritesAndReadsBackWhileOpen) {
   EXPECT_NE(info.find("bonds broken:    1"), std::string::npos) << info;
 }
 
+// Rows are kept in memory and written in blocks of kSeriesBufferRows; with a long interval
+// nothing but the creation and the explicit calls flush, and every row comes back in order
+// across the block boundaries.
+TEST(OutputH5, RowsAreBufferedAndFlushedOnTheClockOnly) {
+  const ScratchDir scratch("agridem_output_h5_buffered");
+  const fs::path& dir = scratch.path();
+  const std::string path = (dir / "r.h5").string();
+  const int n = static_cast<int>(2 * kSeriesBufferRows + 17);
+  {
+    ResultWriter w(path, smallLayout(), true, true, 3600.0);
+    EXPECT_EQ(w.flushCount(), 1);  // at creation
+    for (int i = 0; i < n; ++i) {
+      w.appendSeries(row(1e-3 * i));
+      if (i % 100 == 0) w.appendFrame(frame(1e-3 * i));
+    }
+    EXPECT_EQ(w.flushCount(), 1);
+    EXPECT_EQ(w.seriesCount(), n);
+    EXPECT_GE(w.profile().series, 0.0);
+    w.setStatus("completed");
+    EXPECT_EQ(w.flushCount(), 2);
+  }
+  const std::vector<double> t = readResultSeries(path, "/series/time");
+  ASSERT_EQ(t.size(), static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i) ASSERT_DOUBLE_EQ(t[static_cast<size_t>(i)], 1e-3 * i) << "row " << i;
+  const std::vector<double> force = readResultSeries(path, "/series/bodies/floor/force");
+  ASSERT_EQ(force.size(), 3u * static_cast<size_t>(n));
+  EXPECT_DOUBLE_EQ(force[3 * (kSeriesBufferRows + 5) + 2], 10.0 * 1e-3 * static_cast<double>(kSeriesBufferRows + 5));
+  const std::vector<double> orientation = readResultSeries(path, "/series/bodies/floor/orientation");
+  ASSERT_EQ(orientation.size(), 4u * static_cast<size_t>(n));
+  EXPECT_DOUBLE_EQ(orientation[4 * static_cast<size_t>(n - 1)], 1.0);  // w of the last row
+  EXPECT_EQ(readResultSeries(path, "/series/steps").size(), static_cast<size_t>(n));
+  EXPECT_EQ(readResultSeries(path, "/series/energy/total").size(), static_cast<size_t>(n));
+  EXPECT_EQ(readResultSeries(path, "/frames/time").size(), static_cast<size_t>((n + 99) / 100));
+  EXPECT_EQ(readResultAttribute(path, "status"), "completed");
+}
+
+// Interval 0: a flush after every append (the old behaviour, for a run that must lose
+// nothing); the destructor writes what is in memory.
+TEST(OutputH5, ZeroIntervalFlushesEveryAppendAndTheDestructorWritesTheRest) {
+  const ScratchDir scratch("agridem_output_h5_zero");
+  const fs::path& dir = scratch.path();
+  const std::string path = (dir / "r.h5").string();
+  {
+    ResultWriter w(path, smallLayout(), true, true, 0.0);
+    w.appendSeries(row(0.0));
+    w.appendSeries(row(0.1));
+    w.appendFrame(frame(0.1));
+    EXPECT_EQ(w.flushCount(), 4);
+  }
+  {
+    ResultWriter w(path, smallLayout(), true, true, 3600.0);
+    for (int i = 0; i < 5; ++i) w.appendSeries(row(0.1 * i));
+  }
+  EXPECT_EQ(readResultSeries(path, "/series/time").size(), 5u);
+  EXPECT_EQ(readResultAttribute(path, "status"), "running");
+}
+
+TEST(OutputH5, NegativeFlushIntervalIsAnOutputError) {
+  const ScratchDir scratch("agridem_output_h5_bad_interval");
+  const fs::path& dir = scratch.path();
+  try {
+    ResultWriter w((dir / "r.h5").string(), smallLayout(), true, true, -1.0);
+    FAIL() << "no error";
+  } catch (const OutputError& e) {
+    EXPECT_NE(std::string(e.what()).find("flush interval = -1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be"), std::string::npos) << e.what();
+  }
+}
+
 TEST(OutputH5, UnwritablePathIsAnOutputError) {
   EXPECT_THROW(ResultWriter("/nonexistent-dir/x/r.h5", smallLayout(), true, true), OutputError);
   EXPECT_THROW(readResultSeries("/nonexistent-dir/r.h5", "/series/time"), OutputError);
 }
 
 TEST(OutputFiles, SummaryJsonCsvXdmf) {
-  const fs::path dir = freshDir("agridem_output_files");
+  const ScratchDir scratch("agridem_output_files");
+  const fs::path& dir = scratch.path();
   writeSummaryJson((dir / "summary.json").string(),
                    {{"scenario", std::nullopt, std::string("a \"b\"")}, {"steps", 12.0, std::nullopt}, {"force_at_75pct_N", std::nullopt, std::nullopt}});
   EXPECT_EQ(readText(dir / "summary.json"),
             "{\n  \"scenario\": \"a \\\"b\\\"\",\n  \"steps\": 12,\n  \"force_at_75pct_N\": null\n}\n");
   EXPECT_FALSE(fs::exists(dir / "summary.json.tmp"));
+  writeSummaryJson((dir / "nested.json").string(),
+                   {{"steps", 12.0, std::nullopt},
+                    SummaryValue::object("profile", {{"loop_s", 1.5, std::nullopt}, {"other_s", 0.25, std::nullopt}})});
+  EXPECT_EQ(readText(dir / "nested.json"),
+            "{\n  \"steps\": 12,\n  \"profile\": {\n    \"loop_s\": 1.5,\n    \"other_s\": 0.25\n  }\n}\n");
   writeCurveCsv((dir / "c.csv").string(), {"x", "y"}, {{0, 1}, {0.5, 2.25}});
   EXPECT_EQ(readText(dir / "c.csv"), "x,y\n0,1\n0.5,2.25\n");
   XdmfLayout x;
@@ -142,6 +239,63 @@ TEST(OutputFiles, SummaryJsonCsvXdmf) {
   EXPECT_NE(xdmf.find("r.h5:/frames/sphere_position"), std::string::npos);
   EXPECT_NE(xdmf.find("r.h5:/bodies/floor/triangles"), std::string::npos);
   EXPECT_NE(xdmf.find("<DataItem Dimensions=\"3 3\" Format=\"XML\">1 0 0 1 1 1 1 2 3</DataItem>"), std::string::npos);
+}
+
+// The profile's stages are disjoint and add up to the loop: the DEM's remainder is the
+// coupling's DEM clock minus the DEM's stages, "other" the loop minus every stage; the
+// writer's and the runner's parts of the output add.
+TEST(RunProfile, StagesAddUpToTheLoop) {
+  dem::StepProfile d;
+  d.integrate = 0.10;
+  d.walls = 0.01;
+  d.broadphase = 0.05;
+  d.pairForces = 0.20;
+  d.wallForces = 0.04;
+  d.bondForces = 0.30;
+  d.rebuildCount = 7;
+  coupling::CouplingProfile c;
+  c.dem = 0.75;  // 0.05 more than the DEM's stages
+  c.machine = 0.02;
+  c.coupling = 0.01;
+  WriterProfile w;
+  w.series = 0.003;
+  w.frames = 0.002;
+  w.flush = 0.004;
+  w.flushes = 2;
+  LoopTimers t;
+  t.measurements = 0.006;
+  t.ledger = 0.005;
+  t.seriesRows = 0.001;
+  t.frames = 0.002;
+  const RunProfile p = collectProfile(d, c, w, t, 1.0, 4000);
+  std::map<std::string, double> s;
+  for (const ProfileStage& stage : p.stages) s[stage.key] = stage.seconds;
+  EXPECT_DOUBLE_EQ(s.at("dem_pair_forces_s"), 0.20);
+  EXPECT_DOUBLE_EQ(s.at("dem_bond_forces_s"), 0.30);
+  EXPECT_NEAR(s.at("dem_other_s"), 0.05, 1e-12);
+  EXPECT_DOUBLE_EQ(s.at("machine_s"), 0.02);
+  EXPECT_DOUBLE_EQ(s.at("output_series_s"), 0.004);
+  EXPECT_DOUBLE_EQ(s.at("output_frames_s"), 0.004);
+  EXPECT_DOUBLE_EQ(s.at("output_flush_s"), 0.004);
+  // 0.75 + 0.02 + 0.01 + 0.006 + 0.005 + 0.004 * 3 = 0.803
+  EXPECT_NEAR(s.at("other_s"), 0.197, 1e-12);
+  double sum = 0.0;
+  for (const ProfileStage& stage : p.stages) sum += stage.seconds;
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_EQ(p.flushes, 2);
+  EXPECT_EQ(p.neighbourRebuilds, 7);
+  // The table: seconds, % of the loop, us per DEM step (0.2 s / 4000 steps = 50 us).
+  const std::string table = formatProfile(p);
+  EXPECT_NE(table.find("profile: 4000 DEM steps in 1.000 s (7 neighbour rebuilds, 2 flushes)"), std::string::npos) << table;
+  EXPECT_NE(table.find("DEM pair forces            0.2000     20.0        50.00"), std::string::npos) << table;
+  EXPECT_NE(table.find("loop                       1.0000    100.0       250.00"), std::string::npos) << table;
+  // summary.json's object: every stage under its key.
+  const SummaryValue v = profileSummary(p);
+  EXPECT_TRUE(v.isObject);
+  EXPECT_EQ(v.key, "profile");
+  ASSERT_EQ(v.members.size(), 4 + p.stages.size());
+  EXPECT_EQ(v.members[0].key, "loop_s");
+  EXPECT_EQ(v.members.back().key, "other_s");
 }
 
 }  // namespace
