@@ -584,6 +584,18 @@ ScenarioDef finishLoad(const YamlDocument& doc, std::vector<std::string>& proble
   // Problems of the files themselves (syntax, includes) come alone: the keys of a tree with a
   // file missing would only add noise ("missing required key" for what that file held).
   if (!problems.empty()) throw ScenarioError(problems);
+  if (!options.overrides.empty()) {
+    YamlDocument overridden = doc;
+    for (const KeyOverride& o : options.overrides) {
+      std::string error;
+      if (!applyOverride(overridden.root, o, error))
+        problems.push_back(o.file + ":" + std::to_string(o.line) + ": " + o.path + " = " + o.value + ": " + error);
+    }
+    if (!problems.empty()) throw ScenarioError(problems);
+    LoadOptions rest = options;
+    rest.overrides.clear();
+    return finishLoad(overridden, problems, baseDir, rest, file);
+  }
   ScenarioParser parser(doc, baseDir, options);
   ScenarioDef def = parser.parse(problems);
   if (!problems.empty()) throw ScenarioError(problems);

@@ -5,8 +5,10 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "apps/scenario.h"
+#include "apps/yaml_tree.h"
 
 namespace app {
 
@@ -15,6 +17,9 @@ struct LoadOptions {
   /// Read the meshes of the parts and check them (existence, import, size against the
   /// specimen). Off only in tests of the schema itself.
   bool checkMeshes = true;
+  /// Values set by key path over the loaded files (after includes), in order; each is then
+  /// validated like a value of the file, and its messages name the override's file and line.
+  std::vector<KeyOverride> overrides;
 };
 
 /// Loads and validates the scenario file `path` (and its includes). Throws ScenarioError.

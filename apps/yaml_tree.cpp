@@ -195,4 +195,153 @@ YamlDocument loadYamlText(const std::string& text, const std::string& name,
   return loadImpl(text, name, baseDir, errors, stack);
 }
 
+bool splitKeyPath(const std::string& path, std::vector<KeyPathSegment>& segments, std::string& error) {
+  segments.clear();
+  size_t i = 0;
+  bool expectKey = true;
+  while (i < path.size()) {
+    if (path[i] == '[') {
+      const size_t close = path.find(']', i);
+      const std::string digits = close == std::string::npos ? "" : path.substr(i + 1, close - i - 1);
+      if (segments.empty() || digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos ||
+          digits.size() > 6) {
+        error = "key path \"" + path + "\": a list index must be [0], [1], ... after a key";
+        return false;
+      }
+      segments.push_back({"", std::stoi(digits)});
+      i = close + 1;
+      expectKey = false;
+      continue;
+    }
+    if (path[i] == '.') {
+      if (expectKey) break;  // an empty key: reported below
+      ++i;
+      expectKey = true;
+      continue;
+    }
+    if (!expectKey) {
+      error = "key path \"" + path + "\": expected '.' or '[' after ']'";
+      return false;
+    }
+    size_t end = i;
+    while (end < path.size() && path[end] != '.' && path[end] != '[') ++end;
+    segments.push_back({path.substr(i, end - i), -1});
+    i = end;
+    expectKey = false;
+  }
+  if (segments.empty() || expectKey) {
+    error = "key path \"" + path + "\": must be keys joined by '.', e.g. solver.duration";
+    return false;
+  }
+  return true;
+}
+
+bool applyOverride(YamlNode& root, const KeyOverride& o, std::string& error) {
+  std::vector<KeyPathSegment> segments;
+  if (!splitKeyPath(o.path, segments, error)) return false;
+  YamlNode* node = &root;
+  std::string walked;
+  for (const KeyPathSegment& seg : segments) {
+    if (seg.index >= 0) {
+      if (node->kind != YamlNode::Kind::Sequence) {
+        error = walked + " is not a list: cannot take item [" + std::to_string(seg.index) + "]";
+        return false;
+      }
+      if (static_cast<size_t>(seg.index) >= node->items.size()) {
+        error = walked + " has " + std::to_string(node->items.size()) + " items: no item [" +
+                std::to_string(seg.index) + "]";
+        return false;
+      }
+      node = &node->items[static_cast<size_t>(seg.index)];
+      walked.append(1, '[').append(std::to_string(seg.index)).append(1, ']');
+      continue;
+    }
+    if (node->kind == YamlNode::Kind::Null) {
+      // A key given without a value ("output:"), or a map created on the way.
+      node->kind = YamlNode::Kind::Map;
+      node->file = o.file;
+      node->line = o.line;
+    }
+    if (node->kind != YamlNode::Kind::Map) {
+      error = (walked.empty() ? std::string("the top level") : walked + " = " + node->brief()) +
+              " is not a map: cannot hold the key \"" + seg.key + "\"";
+      return false;
+    }
+    YamlNode* child = nullptr;
+    for (auto& [k, v] : node->entries)
+      if (k == seg.key) child = &v;
+    if (child == nullptr) {
+      YamlNode created;
+      created.file = o.file;
+      created.line = o.line;
+      node->entries.emplace_back(seg.key, std::move(created));
+      child = &node->entries.back().second;
+    }
+    node = child;
+    walked += (walked.empty() ? "" : ".") + seg.key;
+  }
+  if (node->kind == YamlNode::Kind::Map || node->kind == YamlNode::Kind::Sequence) {
+    error = walked + " = " + node->brief() + " is not a single value: give the path of one value in it";
+    return false;
+  }
+  node->kind = YamlNode::Kind::Scalar;
+  node->scalar = o.value;
+  node->file = o.file;
+  node->line = o.line;
+  return true;
+}
+
+const YamlNode* findKeyPath(const YamlNode& root, const std::string& path) {
+  std::vector<KeyPathSegment> segments;
+  std::string error;
+  if (!splitKeyPath(path, segments, error)) return nullptr;
+  const YamlNode* node = &root;
+  for (const KeyPathSegment& seg : segments) {
+    if (seg.index >= 0) {
+      if (node->kind != YamlNode::Kind::Sequence || static_cast<size_t>(seg.index) >= node->items.size())
+        return nullptr;
+      node = &node->items[static_cast<size_t>(seg.index)];
+    } else {
+      node = node->find(seg.key);
+      if (node == nullptr) return nullptr;
+    }
+  }
+  return node;
+}
+
+namespace {
+
+void emit(YAML::Emitter& out, const YamlNode& n) {
+  switch (n.kind) {
+    case YamlNode::Kind::Null: out << YAML::Null; break;
+    case YamlNode::Kind::Scalar: out << n.scalar; break;
+    case YamlNode::Kind::Sequence: {
+      // A vector ([0, 0, -1 m/s]) on one line, as people write it.
+      bool scalars = true;
+      for (const YamlNode& item : n.items) scalars = scalars && item.kind == YamlNode::Kind::Scalar;
+      if (scalars) out << YAML::Flow;
+      out << YAML::BeginSeq;
+      for (const YamlNode& item : n.items) emit(out, item);
+      out << YAML::EndSeq;
+      break;
+    }
+    case YamlNode::Kind::Map:
+      out << YAML::BeginMap;
+      for (const auto& [k, v] : n.entries) {
+        out << YAML::Key << k << YAML::Value;
+        emit(out, v);
+      }
+      out << YAML::EndMap;
+      break;
+  }
+}
+
+}  // namespace
+
+std::string toYamlText(const YamlNode& root) {
+  YAML::Emitter out;
+  emit(out, root);
+  return std::string(out.c_str()) + "\n";
+}
+
 }  // namespace app

@@ -42,4 +42,36 @@ YamlDocument loadYamlDocument(const std::string& path, std::vector<std::string>&
 YamlDocument loadYamlText(const std::string& text, const std::string& name,
                           const std::string& baseDir, std::vector<std::string>& errors);
 
+/// One value set by its key path, over a loaded tree: `solver.duration = 8 ms`, or into a list,
+/// `specimen.particles[0].velocity[2] = -1 m/s`. The set node remembers `file` and `line`
+/// (where the override was written: a study file, a command line), so that the scenario's own
+/// validation names that place for a bad value or an unknown key.
+struct KeyOverride {
+  std::string path;   ///< map keys joined by '.', list items as [i] (0-based)
+  std::string value;  ///< scalar text as it would be written in the file, e.g. "8 ms"
+  std::string file;
+  int line = 0;
+};
+
+/// One segment of a key path: a map key, or a list index when `key` is empty.
+struct KeyPathSegment {
+  std::string key;
+  int index = -1;
+};
+
+/// Splits a key path ("a.b[0].c"); returns false with `error` set to the rule broken.
+bool splitKeyPath(const std::string& path, std::vector<KeyPathSegment>& segments, std::string& error);
+
+/// Sets `o.value` at `o.path` in `root`. Missing map keys (and maps on the way) are created,
+/// so that a key the file leaves at its default can be varied; whether the key exists in the
+/// schema is the scenario validation's question. A list index must name an existing item, and
+/// a segment cannot go through a scalar. Returns false with `error` set to the rule otherwise.
+bool applyOverride(YamlNode& root, const KeyOverride& o, std::string& error);
+
+/// The node at `path`, or nullptr.
+const YamlNode* findKeyPath(const YamlNode& root, const std::string& path);
+
+/// YAML text of a tree (block style, scalars quoted where needed), for generated files.
+std::string toYamlText(const YamlNode& root);
+
 }  // namespace app
