@@ -13,6 +13,10 @@ add_library(agridem_io
   output_files.cpp
   runner.cpp
   mesh_report.cpp
+  study.cpp
+  study_h5.cpp
+  study_exec.cpp
+  sweep.cpp
 )
 add_library(agridem::io ALIAS agridem_io)
 target_include_directories(agridem_io PUBLIC ${PROJECT_SOURCE_DIR})
@@ -22,6 +26,34 @@ target_link_libraries(agridem_io
 target_include_directories(agridem_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(agridem_io PRIVATE ${HDF5_DEFINITIONS})
 agridem_set_warnings(agridem_io)
+
+# Parameter studies across machines (agridem sweep under mpirun) and calibration (NLopt): built
+# when Debian's libopenmpi-dev and libnlopt-cxx-dev are found (tools/setup.sh installs them);
+# without them agridem says what is missing when asked for those.
+# The C API through the CXX component (the project enables C++ only); no C++ bindings.
+set(MPI_CXX_SKIP_MPICXX ON)
+find_package(MPI COMPONENTS CXX QUIET)
+if(MPI_CXX_FOUND)
+  target_sources(agridem_io PRIVATE study_mpi.cpp)
+  target_link_libraries(agridem_io PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(agridem_io PUBLIC AGRIDEM_HAVE_MPI=1)
+  find_program(AGRIDEM_MPIEXEC NAMES mpirun mpiexec HINTS ${MPIEXEC_EXECUTABLE})
+  set(AGRIDEM_MPIEXEC ${AGRIDEM_MPIEXEC} PARENT_SCOPE)
+else()
+  target_sources(agridem_io PRIVATE study_mpi_none.cpp)
+  message(STATUS "agridem: MPI not found (libopenmpi-dev): agridem sweep runs on local jobs only")
+endif()
+find_path(NLOPT_INCLUDE_DIR nlopt.hpp)
+find_library(NLOPT_LIBRARY nlopt)
+if(NLOPT_INCLUDE_DIR AND NLOPT_LIBRARY)
+  target_sources(agridem_io PRIVATE calibrate.cpp)
+  target_include_directories(agridem_io SYSTEM PRIVATE ${NLOPT_INCLUDE_DIR})
+  target_link_libraries(agridem_io PRIVATE ${NLOPT_LIBRARY})
+  target_compile_definitions(agridem_io PUBLIC AGRIDEM_HAVE_NLOPT=1)
+else()
+  target_sources(agridem_io PRIVATE calibrate_none.cpp)
+  message(STATUS "agridem: NLopt not found (libnlopt-cxx-dev): agridem calibrate is not built")
+endif()
 
 add_executable(agridem main.cpp)
 target_link_libraries(agridem PRIVATE agridem_io)

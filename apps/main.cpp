@@ -3,11 +3,18 @@
 //   agridem check SCENARIO
 //   agridem mesh FILE [--unit mm] [--density 7850]
 //   agridem info RESULT.h5
+//   agridem sweep STUDY [-o DIR] [--jobs N] [--threads N] [-q]       (also under mpirun)
+//   agridem calibrate STUDY [-o DIR] [--jobs N] [--threads N] [-q]
 #include <unistd.h>
 
 #include <atomic>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
+#include <thread>
+#include <tuple>
+#include <memory>
+#include <algorithm>
 #include <optional>
 #include <string>
 
@@ -17,6 +24,7 @@
 #include "apps/output_h5.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
+#include "apps/study_run.h"
 #include "apps/units.h"
 
 namespace {
@@ -34,6 +42,42 @@ void printProblems(const app::ScenarioError& e) {
   for (const std::string& p : e.problems()) std::cerr << p << "\n";
   std::cerr << e.problems().size() << (e.problems().size() == 1 ? " problem" : " problems")
             << " found; nothing was run\n";
+}
+
+// agridem sweep / calibrate: locally, or under mpirun (rank 0 runs the study, the other ranks
+// run the cases it sends them).
+int runStudy(bool calibration, const std::string& studyPath, const std::string& outputDir, std::optional<int> jobs,
+             int threads, bool quiet, int argc, char** argv) {
+  std::signal(SIGINT, onStopSignal);
+  std::signal(SIGTERM, onStopSignal);
+  app::ExecOptions exec;
+  exec.program = app::selfProgram();
+  exec.threads = threads;
+  exec.jobs = jobs.value_or(std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / threads));
+  exec.stop = &g_stopRequested;
+  int rank = 0, size = 1;
+  const bool mpi = app::mpiBuilt() && app::mpiLaunched();
+  if (mpi) std::tie(rank, size) = app::mpiStart(&argc, &argv);
+  if (rank > 0) {
+    app::mpiWorkerLoop(exec);
+    app::mpiFinish(rank);
+    return app::kExitOk;
+  }
+  // Rank 0 releases the workers however it leaves (an invalid study throws).
+  struct Release {
+    bool on;
+    ~Release() {
+      if (on) app::mpiFinish(0);
+    }
+  } release{mpi};
+  const std::unique_ptr<app::CaseExecutor> executor =
+      mpi && size > 1 ? app::makeMpiExecutor(exec) : app::makeLocalExecutor(exec);
+  const app::StudyDef study = app::loadStudy(studyPath, calibration);
+  app::StudyRunOptions options;
+  options.outputDir = outputDir.empty() ? (std::filesystem::path("results") / std::filesystem::path(studyPath).stem()).string() : outputDir;
+  options.quiet = quiet;
+  options.stop = &g_stopRequested;
+  return calibration ? app::runCalibrate(study, *executor, options) : app::runSweep(study, *executor, options);
 }
 
 }  // namespace
@@ -72,6 +116,18 @@ int main(int argc, char** argv) {
   CLI::App* info = cli.add_subcommand("info", "summary of a result file");
   info->add_option("result", resultPath, "result file (.h5)")->required();
 
+  std::string studyPath;
+  std::optional<int> jobs;
+  CLI::App* sweep = cli.add_subcommand("sweep", "run every case of a parameter study (docs/studies.md)");
+  CLI::App* calibrate = cli.add_subcommand("calibrate", "fit a study's varied keys to measured targets (docs/studies.md)");
+  for (CLI::App* study : {sweep, calibrate}) {
+    study->add_option("study", studyPath, "study file (YAML)")->required();
+    study->add_option("-o,--output", outputDir, "output folder (default: results/<study file name>)");
+    study->add_option("--jobs", jobs, "cases at a time on this machine (default: cores / --threads)")->check(CLI::Range(1, 4096));
+    study->add_option("--threads", threads, "worker threads of each case")->check(CLI::Range(1, 1024));
+    study->add_flag("-q,--quiet", quiet, "no line per case");
+  }
+
   try {
     cli.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -80,6 +136,7 @@ int main(int argc, char** argv) {
   }
 
   try {
+    if (*sweep || *calibrate) return runStudy(calibrate->parsed(), studyPath, outputDir, jobs, threads, quiet, argc, argv);
     if (*check) {
       const app::ScenarioDef def = app::loadScenario(scenarioPath);
       std::cout << app::checkScenario(def);
