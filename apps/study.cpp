@@ -337,7 +337,16 @@ StudyDef loadStudy(const std::string& path, bool forCalibration) {
       r.finish();
     }
   }
-  if (!problems.list.empty()) throw ScenarioError(problems.list);
+  if (!problems.list.empty()) {
+    // In file order, as for scenarios.
+    auto lineOf = [](const std::string& m) {
+      const size_t colon = m.find(':');
+      return colon == std::string::npos ? 0 : std::atoi(m.c_str() + colon + 1);
+    };
+    std::stable_sort(problems.list.begin(), problems.list.end(),
+                     [&](const std::string& a, const std::string& b) { return lineOf(a) < lineOf(b); });
+    throw ScenarioError(problems.list);
+  }
   return s;
 }
 

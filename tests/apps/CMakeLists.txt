@@ -11,3 +11,13 @@ add_dependencies(apps_cli_test agridem)
 agridem_add_test(apps_new_cutter_test SOURCES new_cutter_test.cpp LIBS agridem_io)
 # The Charpy arm's sweep against the gripper and the fixing unit (a few seconds).
 agridem_add_test(apps_rig_clearance_test SOURCES rig_clearance_test.cpp LIBS agridem_io)
+# Key-path overrides, study files, designs (fast, in-process).
+agridem_add_test(apps_study_test SOURCES study_test.cpp LIBS agridem_io)
+# agridem sweep and calibrate end to end on the Hertz impact study (about 10 s): --jobs 1,
+# --jobs 2 and, when built with MPI, mpirun -np 2.
+agridem_add_test(apps_study_cli_test SOURCES study_cli_test.cpp LIBS agridem_io)
+target_compile_definitions(apps_study_cli_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+if(AGRIDEM_MPIEXEC)
+  target_compile_definitions(apps_study_cli_test PRIVATE AGRIDEM_MPIEXEC="${AGRIDEM_MPIEXEC}")
+endif()
+add_dependencies(apps_study_cli_test agridem)

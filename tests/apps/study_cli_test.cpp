@@ -1,0 +1,199 @@
+// agridem sweep and agridem calibrate end to end on studies/hertz_impact.yaml, a sphere striking
+// a steel floor whose peak force is Hertz's closed form: every row of the table against that
+// form, the same table with --jobs 1, --jobs 2 and mpirun -np 2, a resumed sweep runs only what
+// did not finish, and a calibration recovers the density that gives a measured peak force.
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <numbers>
+#include <sstream>
+
+#include "apps/runner.h"
+#include "apps/scenario_yaml.h"
+
+namespace app {
+namespace {
+
+namespace fs = std::filesystem;
+const std::string kCli = AGRIDEM_CLI;
+const std::string kStudies = std::string(AGRIDEM_SOURCE_DIR) + "/studies";
+
+struct Result {
+  int exitCode = -1;
+  std::string output;
+};
+
+Result runCommand(const std::string& command) {
+  Result r;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buf{};
+  size_t n = 0;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(pipe);
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+fs::path freshDir(const std::string& name) {
+  const fs::path dir = fs::path(testing::TempDir()) / name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+std::vector<std::vector<std::string>> readCsv(const fs::path& p) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(p);
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> f;
+    std::istringstream s(line);
+    for (std::string x; std::getline(s, x, ',');) f.push_back(x);
+    rows.push_back(f);
+  }
+  return rows;
+}
+
+// The table without its wall-time column: what must not depend on how the cases were run.
+std::string tableWithoutWallTimes(const fs::path& p) {
+  const auto rows = readCsv(p);
+  if (rows.empty()) return "";
+  const auto wall = std::find(rows[0].begin(), rows[0].end(), "wall_time_s") - rows[0].begin();
+  std::string out;
+  for (const auto& r : rows) {
+    for (size_t i = 0; i < r.size(); ++i)
+      if (static_cast<long>(i) != wall) out += r[i] + ",";
+    out += "\n";
+  }
+  return out;
+}
+
+// Hertz's elastic impact of studies/hertz_impact.yaml's sphere (R = 2.5 mm, E = 25 MPa,
+// nu = 0.25) on its steel floor (E = 210 GPa, nu = 0.3): F_max = 4/3 E* sqrt(R) d^(3/2),
+// d = (15 m v^2 / (16 E* sqrt(R)))^(2/5) (docs/verification.md §0.2).
+double hertzPeakForce(double density, double speed) {
+  const double radius = 2.5e-3;
+  const double effYoungs = 1.0 / ((1.0 - 0.25 * 0.25) / 25e6 + (1.0 - 0.3 * 0.3) / 210e9);
+  const double mass = density * 4.0 / 3.0 * std::numbers::pi * radius * radius * radius;
+  const double overlap = std::pow(15.0 * mass * speed * speed / (16.0 * effYoungs * std::sqrt(radius)), 0.4);
+  return 4.0 / 3.0 * effYoungs * std::sqrt(radius) * std::pow(overlap, 1.5);
+}
+
+size_t column(const std::vector<std::string>& header, const std::string& name) {
+  const auto it = std::find(header.begin(), header.end(), name);
+  EXPECT_NE(it, header.end()) << name;
+  return static_cast<size_t>(it - header.begin());
+}
+
+std::string sweepCommand(const fs::path& out, const std::string& extra) {
+  return kCli + " sweep " + kStudies + "/hertz_impact_sweep.yaml -o " + out.string() + " -q " + extra;
+}
+
+TEST(Sweep, EveryRowIsHertzAndTheTableIsTheSameWithAnyJobs) {
+  const fs::path one = freshDir("agridem_sweep_jobs1"), two = freshDir("agridem_sweep_jobs2");
+  const Result r1 = runCommand(sweepCommand(one, "--jobs 1"));
+  ASSERT_EQ(r1.exitCode, kExitOk) << r1.output;
+  const auto rows = readCsv(one / "results.csv");
+  ASSERT_EQ(rows.size(), 10u) << r1.output;  // header + 3 speeds x 3 densities
+  const size_t v = column(rows[0], "specimen.particles[0].velocity[2] [m/s]");
+  const size_t rho = column(rows[0], "materials.ball.density [kg/m^3]");
+  const size_t force = column(rows[0], "peak_force_N");
+  const size_t status = column(rows[0], "status");
+  for (size_t i = 1; i < rows.size(); ++i) {
+    const double speed = -std::stod(rows[i][v]), density = std::stod(rows[i][rho]);
+    EXPECT_EQ(rows[i][status], "completed");
+    // The peak is sampled every step, about 60 steps per contact: within 0.2 % of Hertz.
+    EXPECT_NEAR(std::stod(rows[i][force]) / hertzPeakForce(density, speed), 1.0, 2e-3)
+        << "case " << rows[i][0] << ": v = " << speed << " m/s, rho = " << density << " kg/m^3";
+  }
+  EXPECT_TRUE(fs::exists(one / "results.h5"));
+  EXPECT_TRUE(fs::exists(one / "cases/1/summary.json"));
+  EXPECT_TRUE(fs::exists(one / "cases/9/hertz_impact.h5"));
+
+  const Result r2 = runCommand(sweepCommand(two, "--jobs 2"));
+  ASSERT_EQ(r2.exitCode, kExitOk) << r2.output;
+  EXPECT_EQ(tableWithoutWallTimes(one / "results.csv"), tableWithoutWallTimes(two / "results.csv"));
+
+#if defined(AGRIDEM_HAVE_MPI) && defined(AGRIDEM_MPIEXEC)
+  const fs::path mpi = freshDir("agridem_sweep_mpi2");
+  // CI runs as root; two ranks on any machine.
+  const std::string launcher = std::string(AGRIDEM_MPIEXEC) + (geteuid() == 0 ? " --allow-run-as-root" : "") +
+                               " --oversubscribe -np 2 ";
+  const Result r3 = runCommand(launcher + sweepCommand(mpi, ""));
+  ASSERT_EQ(r3.exitCode, kExitOk) << r3.output;
+  EXPECT_NE(r3.output.find("1 MPI worker rank"), std::string::npos) << r3.output;
+  EXPECT_EQ(tableWithoutWallTimes(one / "results.csv"), tableWithoutWallTimes(mpi / "results.csv"));
+#else
+  GTEST_SKIP() << "built without MPI: the mpirun table is not checked";
+#endif
+}
+
+TEST(Sweep, ResumedRunsOnlyWhatDidNotFinish) {
+  const fs::path out = freshDir("agridem_sweep_resume");
+  ASSERT_EQ(runCommand(sweepCommand(out, "--jobs 2")).exitCode, kExitOk);
+  const std::string table = tableWithoutWallTimes(out / "results.csv");
+  // Case 4 as if interrupted (no done marker), case 7's folder gone; the others are kept.
+  fs::remove(out / "cases/4/case_done.txt");
+  fs::remove_all(out / "cases/7");
+  const auto before = fs::last_write_time(out / "cases/1/summary.json");
+  const Result again = runCommand(sweepCommand(out, "--jobs 2"));
+  ASSERT_EQ(again.exitCode, kExitOk) << again.output;
+  EXPECT_NE(again.output.find("9 cases, 7 finished before; running 2"), std::string::npos) << again.output;
+  EXPECT_EQ(fs::last_write_time(out / "cases/1/summary.json"), before);
+  EXPECT_EQ(tableWithoutWallTimes(out / "results.csv"), table);
+}
+
+TEST(Sweep, InvalidCaseRunsNothing) {
+  const fs::path dir = freshDir("agridem_sweep_invalid");
+  fs::create_directories(dir);
+  std::ofstream(dir / "study.yaml") << "scenario: " << kStudies << "/hertz_impact.yaml\n"
+                                    << "vary:\n  solver.durration: [1 ms, 2 ms]\n";
+  const Result r = runCommand(kCli + " sweep " + (dir / "study.yaml").string() + " -o " + (dir / "out").string());
+  EXPECT_EQ(r.exitCode, kExitInvalidInput) << r.output;
+  EXPECT_NE(r.output.find("case 1: " + (dir / "study.yaml").string() +
+                          ":3: solver.durration: unknown key (did you mean \"duration\"?)"),
+            std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+#if defined(AGRIDEM_HAVE_NLOPT)
+TEST(Calibrate, RecoversTheDensityOfAMeasuredPeakForce) {
+  const fs::path out = freshDir("agridem_calibrate");
+  fs::create_directories(out);
+  // The measured force of a 1900 kg/m^3 sphere at 1 m/s; the search starts at 900 kg/m^3.
+  const double target = hertzPeakForce(1900.0, 1.0);
+  std::ostringstream study;
+  study << std::setprecision(17) << "scenario: " << kStudies << "/hertz_impact.yaml\n"
+        << "vary:\n  materials.ball.density: {from: 500 kg/m^3, to: 5000 kg/m^3, scale: log, start: 900 kg/m^3}\n"
+        << "targets:\n  peak_force_N: {value: " << target << " N}\n"
+        << "outputs: [peak_force_N]\n"
+        << "calibrate: {start_samples: 2, max_evaluations: 30, tolerance: 2e-4}\n";
+  std::ofstream(out / "study.yaml") << study.str();
+  const Result r = runCommand(kCli + " calibrate " + (out / "study.yaml").string() + " -o " + (out / "run").string() +
+                              " --jobs 2 -q");
+  ASSERT_EQ(r.exitCode, kExitOk) << r.output;
+  EXPECT_NE(r.output.find("stopped: tolerance reached"), std::string::npos) << r.output;
+  // best.yaml is a fragment: included after the base scenario it is the fitted scenario.
+  std::ofstream(out / "fitted.yaml") << "include: [" << kStudies << "/hertz_impact.yaml, run/best.yaml]\n";
+  const ScenarioDef fitted = loadScenario((out / "fitted.yaml").string());
+  const double density = fitted.materials[static_cast<size_t>(fitted.materialIndex("ball"))].density;
+  // F ~ rho^(3/5): a force within 0.02 % (the tolerance) is a density within 0.05 %.
+  EXPECT_NEAR(density / 1900.0, 1.0, 5e-4) << r.output;
+  const auto rows = readCsv(out / "run/results.csv");
+  ASSERT_GE(rows.size(), 4u);
+  EXPECT_EQ(rows[0].back(), "objective");
+  EXPECT_LE(rows.size() - 1, 30u);
+  EXPECT_TRUE(fs::exists(out / "run/convergence.csv"));
+}
+#endif
+
+}  // namespace
+}  // namespace app
