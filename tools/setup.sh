@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libbullet-dev libassimp-dev libhdf5-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libbenchmark-dev
+  libopenmpi-dev openmpi-bin libnlopt-cxx-dev
   python3 python3-numpy python3-matplotlib python3-h5py
   time
 )
