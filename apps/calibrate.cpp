@@ -200,12 +200,14 @@ int runCalibrate(const StudyDef& study, CaseExecutor& executor, const StudyRunOp
   // 2. The local search.
   std::string why = "evaluation budget spent";
   if (!stopped && evaluations < budget && !(f0 <= stopValue)) {
-    nlopt::opt opt(study.calibrate.algorithm == "nelder_mead" || dims < 2 ? nlopt::LN_NELDERMEAD : nlopt::LN_BOBYQA,
+    nlopt::opt opt(study.calibrate.algorithm == "nelder_mead" ? nlopt::LN_NELDERMEAD : nlopt::LN_BOBYQA,
                    static_cast<unsigned>(dims));
     opt.set_lower_bounds(std::vector<double>(dims, 0.0));
     opt.set_upper_bounds(std::vector<double>(dims, 1.0));
     opt.set_stopval(stopValue);
-    opt.set_maxeval(budget - evaluations);
+    // The budget is counted here, in cases run (NLopt would also count the points it asks for
+    // again, which cost nothing): evaluate() ends the search when it is spent.
+    opt.set_maxeval(0);
     opt.set_xtol_abs(1e-6);
     opt.set_initial_step(0.1);
     auto objective = [&](const std::vector<double>& x) {

@@ -46,6 +46,18 @@ std::vector<std::string> numericSummaryKeys(TestKind kind) {
   return keys;
 }
 
+// The columns of a run's curve CSV per test kind (written by runScenario, docs/output.md; the
+// curve calibration test reads one back through them).
+std::vector<std::string> curveColumns(TestKind kind) {
+  switch (kind) {
+    case TestKind::Bending: return {"displacement_m", "force_N"};
+    case TestKind::Compression: return {"deflection_pct", "force_N", "displacement_m"};
+    case TestKind::Cutting: return {"time_s", "cutting_force_N"};
+    case TestKind::None: break;
+  }
+  return {"time_s", "particle_kinetic_J", "wall_contacts"};
+}
+
 std::string nearest(const std::string& key, const std::vector<std::string>& known) {
   std::string best;
   int bestDistance = 1 << 30;
@@ -206,6 +218,12 @@ void parseTargets(const YamlNode* n, StudyDef& s, Problems& problems, const std:
     if (curve != nullptr) {
       t.isCurve = true;
       t.xColumn = r.string("x", true).value_or("");
+      const std::vector<std::string> columns = curveColumns(s.testKind);
+      if (std::find(columns.begin(), columns.end(), key) == columns.end())
+        problems.add(v, where, "not a column of this scenario's curve CSV" + nearest(key, columns));
+      if (const YamlNode* x = v.find("x"); x && !t.xColumn.empty() &&
+                                           std::find(columns.begin(), columns.end(), t.xColumn) == columns.end())
+        problems.addValue(*x, where + ".x", "not a column of this scenario's curve CSV" + nearest(t.xColumn, columns));
       const std::optional<std::string> file = r.string("curve", true);
       if (file) {
         t.curveFile = (fs::path(studyDir) / *file).lexically_normal().string();

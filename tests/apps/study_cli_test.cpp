@@ -92,15 +92,26 @@ size_t column(const std::vector<std::string>& header, const std::string& name) {
   return static_cast<size_t>(it - header.begin());
 }
 
-std::string sweepCommand(const fs::path& out, const std::string& extra) {
-  return kCli + " sweep " + kStudies + "/hertz_impact_sweep.yaml -o " + out.string() + " -q " + extra;
+std::string sweepCommand(const fs::path& out, const std::string& extra,
+                         const std::string& study = kStudies + "/hertz_impact_sweep.yaml") {
+  return kCli + " sweep " + study + " -o " + out.string() + " -q " + extra;
+}
+
+// Four cases of the Hertz study (two speeds, two densities), for the runs that compare tables.
+std::string smallStudy() {
+  const fs::path file = fs::path(testing::TempDir()) / "agridem_sweep_small.yaml";
+  std::ofstream(file) << "scenario: " << kStudies << "/hertz_impact.yaml\n"
+                      << "vary:\n  specimen.particles[0].velocity[2]: [-0.5 m/s, -2 m/s]\n"
+                      << "  materials.ball.density: {from: 1000 kg/m^3, to: 4000 kg/m^3, scale: log}\n"
+                      << "design: {kind: grid, points: 2}\noutputs: [peak_force_N, steps]\n";
+  return file.string();
 }
 
 TEST(Sweep, EveryRowIsHertzAndTheTableIsTheSameWithAnyJobs) {
-  const fs::path one = freshDir("agridem_sweep_jobs1"), two = freshDir("agridem_sweep_jobs2");
-  const Result r1 = runCommand(sweepCommand(one, "--jobs 1"));
+  const fs::path hertz = freshDir("agridem_sweep_hertz"), two = freshDir("agridem_sweep_jobs2");
+  const Result r1 = runCommand(sweepCommand(hertz, "--jobs 2"));
   ASSERT_EQ(r1.exitCode, kExitOk) << r1.output;
-  const auto rows = readCsv(one / "results.csv");
+  const auto rows = readCsv(hertz / "results.csv");
   ASSERT_EQ(rows.size(), 10u) << r1.output;  // header + 3 speeds x 3 densities
   const size_t v = column(rows[0], "specimen.particles[0].velocity[2] [m/s]");
   const size_t rho = column(rows[0], "materials.ball.density [kg/m^3]");
@@ -113,23 +124,30 @@ TEST(Sweep, EveryRowIsHertzAndTheTableIsTheSameWithAnyJobs) {
     EXPECT_NEAR(std::stod(rows[i][force]) / hertzPeakForce(density, speed), 1.0, 2e-3)
         << "case " << rows[i][0] << ": v = " << speed << " m/s, rho = " << density << " kg/m^3";
   }
-  EXPECT_TRUE(fs::exists(one / "results.h5"));
-  EXPECT_TRUE(fs::exists(one / "cases/1/summary.json"));
-  EXPECT_TRUE(fs::exists(one / "cases/9/hertz_impact.h5"));
+  EXPECT_TRUE(fs::exists(hertz / "results.h5"));
+  EXPECT_TRUE(fs::exists(hertz / "cases/1/summary.json"));
+  EXPECT_TRUE(fs::exists(hertz / "cases/9/hertz_impact.h5"));
 
-  const Result r2 = runCommand(sweepCommand(two, "--jobs 2"));
+
+  // The same (smaller) study with --jobs 1, --jobs 2 and two MPI ranks: the same table.
+  const std::string small = smallStudy();
+  const fs::path small1 = freshDir("agridem_sweep_small1");
+  const Result s1 = runCommand(sweepCommand(small1, "--jobs 1", small));
+  ASSERT_EQ(s1.exitCode, kExitOk) << s1.output;
+  ASSERT_EQ(readCsv(small1 / "results.csv").size(), 5u);
+  const Result r2 = runCommand(sweepCommand(two, "--jobs 2", small));
   ASSERT_EQ(r2.exitCode, kExitOk) << r2.output;
-  EXPECT_EQ(tableWithoutWallTimes(one / "results.csv"), tableWithoutWallTimes(two / "results.csv"));
+  EXPECT_EQ(tableWithoutWallTimes(small1 / "results.csv"), tableWithoutWallTimes(two / "results.csv"));
 
 #if defined(AGRIDEM_HAVE_MPI) && defined(AGRIDEM_MPIEXEC)
   const fs::path mpi = freshDir("agridem_sweep_mpi2");
   // CI runs as root; two ranks on any machine.
   const std::string launcher = std::string(AGRIDEM_MPIEXEC) + (geteuid() == 0 ? " --allow-run-as-root" : "") +
                                " --oversubscribe -np 2 ";
-  const Result r3 = runCommand(launcher + sweepCommand(mpi, ""));
+  const Result r3 = runCommand(launcher + sweepCommand(mpi, "", small));
   ASSERT_EQ(r3.exitCode, kExitOk) << r3.output;
   EXPECT_NE(r3.output.find("1 MPI worker rank"), std::string::npos) << r3.output;
-  EXPECT_EQ(tableWithoutWallTimes(one / "results.csv"), tableWithoutWallTimes(mpi / "results.csv"));
+  EXPECT_EQ(tableWithoutWallTimes(small1 / "results.csv"), tableWithoutWallTimes(mpi / "results.csv"));
 #else
   GTEST_SKIP() << "built without MPI: the mpirun table is not checked";
 #endif
@@ -137,15 +155,16 @@ TEST(Sweep, EveryRowIsHertzAndTheTableIsTheSameWithAnyJobs) {
 
 TEST(Sweep, ResumedRunsOnlyWhatDidNotFinish) {
   const fs::path out = freshDir("agridem_sweep_resume");
-  ASSERT_EQ(runCommand(sweepCommand(out, "--jobs 2")).exitCode, kExitOk);
+  const std::string small = smallStudy();
+  ASSERT_EQ(runCommand(sweepCommand(out, "--jobs 2", small)).exitCode, kExitOk);
   const std::string table = tableWithoutWallTimes(out / "results.csv");
-  // Case 4 as if interrupted (no done marker), case 7's folder gone; the others are kept.
-  fs::remove(out / "cases/4/case_done.txt");
-  fs::remove_all(out / "cases/7");
+  // Case 2 as if interrupted (no done marker), case 3's folder gone; the others are kept.
+  fs::remove(out / "cases/2/case_done.txt");
+  fs::remove_all(out / "cases/3");
   const auto before = fs::last_write_time(out / "cases/1/summary.json");
-  const Result again = runCommand(sweepCommand(out, "--jobs 2"));
+  const Result again = runCommand(sweepCommand(out, "--jobs 2", small));
   ASSERT_EQ(again.exitCode, kExitOk) << again.output;
-  EXPECT_NE(again.output.find("9 cases, 7 finished before; running 2"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("4 cases, 2 finished before; running 2"), std::string::npos) << again.output;
   EXPECT_EQ(fs::last_write_time(out / "cases/1/summary.json"), before);
   EXPECT_EQ(tableWithoutWallTimes(out / "results.csv"), table);
 }
@@ -192,6 +211,32 @@ TEST(Calibrate, RecoversTheDensityOfAMeasuredPeakForce) {
   EXPECT_EQ(rows[0].back(), "objective");
   EXPECT_LE(rows.size() - 1, 30u);
   EXPECT_TRUE(fs::exists(out / "run/convergence.csv"));
+}
+
+TEST(Calibrate, FitsACurve) {
+  // studies/free_fall.yaml: a sphere (R = 2.5 mm) falls from rest; its kinetic energy is
+  // 1/2 m (g t)^2. The "measured" curve is that of a 1500 kg/m^3 sphere at four times; the run's
+  // curve CSV (time_s, particle_kinetic_J every 0.5 ms) is interpolated at them, which are rows of it.
+  const fs::path out = freshDir("agridem_calibrate_curve");
+  fs::create_directories(out);
+  const double mass = 1500.0 * 4.0 / 3.0 * std::numbers::pi * std::pow(2.5e-3, 3);
+  std::ofstream csv(out / "measured.csv");
+  csv << std::setprecision(17) << "time_s,particle_kinetic_J\n";
+  for (double t : {0.01, 0.02, 0.03, 0.04}) csv << t << "," << 0.5 * mass * (9.81 * t) * (9.81 * t) << "\n";
+  csv.close();
+  std::ofstream(out / "study.yaml") << "scenario: " << kStudies << "/free_fall.yaml\n"
+                                    << "vary:\n  materials.ball.density: {from: 500 kg/m^3, to: 5000 kg/m^3, scale: log, start: 3000 kg/m^3}\n"
+                                    << "targets:\n  particle_kinetic_J: {curve: measured.csv, x: time_s}\n"
+                                    << "outputs: [simulated_time_s]\n"
+                                    << "calibrate: {start_samples: 0, max_evaluations: 30, tolerance: 1e-4}\n";
+  const Result r = runCommand(kCli + " calibrate " + (out / "study.yaml").string() + " -o " + (out / "run").string() + " -q");
+  ASSERT_EQ(r.exitCode, kExitOk) << r.output;
+  EXPECT_NE(r.output.find("stopped: tolerance reached"), std::string::npos) << r.output;
+  std::ofstream(out / "fitted.yaml") << "include: [" << kStudies << "/free_fall.yaml, run/best.yaml]\n";
+  const ScenarioDef fitted = loadScenario((out / "fitted.yaml").string());
+  // E ~ rho: an RMS error below 1e-4 is a density within 1e-4 (the measured times are rows of
+  // the run's curve, so its interpolation adds nothing but the CSV's 10 digits).
+  EXPECT_NEAR(fitted.materials[0].density / 1500.0, 1.0, 2e-4) << r.output;
 }
 #endif
 

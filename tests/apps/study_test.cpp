@@ -147,6 +147,20 @@ TEST(StudyFile, LocatedMessages) {
       << ::testing::PrintToString(q);
   EXPECT_TRUE(hasQ(atC + "5: targets.peak_force_N.value = 2 J: wrong dimension: expected force (N, kN), got energy (J)"))
       << ::testing::PrintToString(q);
+  const fs::path k = writeStudy("badcurve.yaml", "scenario: " + base +
+                                                    "\nvary:\n  solver.duration: {from: 1 ms, to: 2 ms}\n"
+                                                    "targets:\n  forse_N: {curve: nowhere.csv, x: displacement_m}\n");
+  const std::vector<std::string> cq = studyProblems(k, true);
+  const std::string atK = k.string() + ":";
+  EXPECT_NE(std::find(cq.begin(), cq.end(),
+                      atK + "5: targets.forse_N: not a column of this scenario's curve CSV (did you mean \"force_N\"?)"),
+            cq.end())
+      << ::testing::PrintToString(cq);
+  EXPECT_NE(std::find_if(cq.begin(), cq.end(), [&](const std::string& m) {
+              return m.rfind(atK + "5: targets.forse_N.curve = nowhere.csv: cannot read the file", 0) == 0;
+            }),
+            cq.end())
+      << ::testing::PrintToString(cq);
   EXPECT_NE(std::find_if(q.begin(), q.end(), [&](const std::string& m) {
               return m.rfind(atC + "6: targets.cutting_work_J: not a summary figure of this scenario", 0) == 0;
             }),
