@@ -16,6 +16,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "apps/output_h5.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
 
@@ -124,7 +125,16 @@ TEST(Sweep, EveryRowIsHertzAndTheTableIsTheSameWithAnyJobs) {
     EXPECT_NEAR(std::stod(rows[i][force]) / hertzPeakForce(density, speed), 1.0, 2e-3)
         << "case " << rows[i][0] << ": v = " << speed << " m/s, rho = " << density << " kg/m^3";
   }
-  EXPECT_TRUE(fs::exists(hertz / "results.h5"));
+  // results.h5 holds the same numbers, one dataset per column ('/' of a unit written " per ").
+  const std::vector<double> h5Force = readResultSeries((hertz / "results.h5").string(), "/results/peak_force_N");
+  const std::vector<double> h5Density =
+      readResultSeries((hertz / "results.h5").string(), "/results/materials.ball.density [kg per m^3]");
+  ASSERT_EQ(h5Force.size(), 9u);
+  ASSERT_EQ(h5Density.size(), 9u);
+  for (size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_EQ(h5Force[i - 1], std::stod(rows[i][force]));
+    EXPECT_EQ(h5Density[i - 1], std::stod(rows[i][rho]));
+  }
   EXPECT_TRUE(fs::exists(hertz / "cases/1/summary.json"));
   EXPECT_TRUE(fs::exists(hertz / "cases/9/hertz_impact.h5"));
 
