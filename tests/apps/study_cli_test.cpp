@@ -2,12 +2,15 @@
 // a steel floor whose peak force is Hertz's closed form: every row of the table against that
 // form, the same table with --jobs 1, --jobs 2 and mpirun -np 2, a resumed sweep runs only what
 // did not finish, and a calibration recovers the density that gives a measured peak force.
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +18,7 @@
 #include <iomanip>
 #include <numbers>
 #include <sstream>
+#include <thread>
 
 #include "apps/output_h5.h"
 #include "apps/runner.h"
@@ -177,6 +181,49 @@ TEST(Sweep, ResumedRunsOnlyWhatDidNotFinish) {
   EXPECT_NE(again.output.find("4 cases, 2 finished before; running 2"), std::string::npos) << again.output;
   EXPECT_EQ(fs::last_write_time(out / "cases/1/summary.json"), before);
   EXPECT_EQ(tableWithoutWallTimes(out / "results.csv"), table);
+}
+
+TEST(Sweep, CtrlCKeepsWhatFinishedAndTheNextStartRunsTheRest) {
+  const fs::path out = freshDir("agridem_sweep_interrupt");
+  const fs::path log = fs::path(testing::TempDir()) / "agridem_sweep_interrupt.log";
+  // One case at a time; SIGINT (Ctrl-C) as soon as the first case has finished.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    dup2(fd, STDOUT_FILENO);
+    dup2(fd, STDERR_FILENO);
+    const std::string study = kStudies + "/hertz_impact_sweep.yaml", dir = out.string();
+    execl(kCli.c_str(), kCli.c_str(), "sweep", study.c_str(), "-o", dir.c_str(), "--jobs", "1", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (!fs::exists(out / "cases/1/case_done.txt") && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ostringstream text;
+  text << std::ifstream(log).rdbuf();
+  const std::string output = text.str();
+  ASSERT_TRUE(WIFEXITED(status)) << output;
+  EXPECT_EQ(WEXITSTATUS(status), kExitInterrupted) << output;
+  EXPECT_NE(output.find("interrupted: "), std::string::npos) << output;
+  const size_t kept = readCsv(out / "results.csv").size() - 1;
+  EXPECT_GE(kept, 1u);
+  EXPECT_LT(kept, 9u);
+  const Result again = runCommand(sweepCommand(out, "--jobs 2"));
+  ASSERT_EQ(again.exitCode, kExitOk) << again.output;
+  // The case that was running when Ctrl-C came stopped with its output ("interrupted") and
+  // runs again; those that had finished do not.
+  size_t finished = 0;
+  for (int c = 1; c <= 9; ++c) finished += fs::exists(out / ("cases/" + std::to_string(c)) / "case_done.txt") ? 1 : 0;
+  EXPECT_EQ(finished, 9u);
+  EXPECT_NE(again.output.find("9 cases, "), std::string::npos) << again.output;
+  EXPECT_EQ(again.output.find("9 cases, 0 finished before"), std::string::npos) << again.output;
+  const auto rows = readCsv(out / "results.csv");
+  ASSERT_EQ(rows.size(), 10u);
+  for (size_t i = 1; i < rows.size(); ++i) EXPECT_EQ(rows[i][column(rows[0], "status")], "completed") << rows[i][0];
 }
 
 TEST(Sweep, InvalidCaseRunsNothing) {
