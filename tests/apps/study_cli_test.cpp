@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -155,8 +156,13 @@ TEST(Sweep, EveryRowIsHertzAndTheTableIsTheSameWithAnyJobs) {
 
 #if defined(AGRIDEM_HAVE_MPI) && defined(AGRIDEM_MPIEXEC)
   const fs::path mpi = freshDir("agridem_sweep_mpi2");
-  // CI runs as root; two ranks on any machine.
-  const std::string launcher = std::string(AGRIDEM_MPIEXEC) + (geteuid() == 0 ? " --allow-run-as-root" : "") +
+  // CI runs as root; two ranks on any machine. Under AddressSanitizer (CI's second build) the
+  // ranks' leak check is off: Open MPI leaves its own allocations at MPI_Finalize in components
+  // it has unloaded, which LeakSanitizer reports without a name to suppress them by. The same
+  // sweep code is leak-checked in the --jobs runs above; the other checks stay on.
+  const char* lsan = std::getenv("LSAN_OPTIONS");
+  const std::string launcher = "LSAN_OPTIONS='" + std::string(lsan ? std::string(lsan) + ":" : "") + "detect_leaks=0' " +
+                               std::string(AGRIDEM_MPIEXEC) + (geteuid() == 0 ? " --allow-run-as-root" : "") +
                                " --oversubscribe -np 2 ";
   const Result r3 = runCommand(launcher + sweepCommand(mpi, "", small));
   ASSERT_EQ(r3.exitCode, kExitOk) << r3.output;
