@@ -56,6 +56,19 @@ double interpolate(const std::vector<std::vector<double>>& rows, size_t xi, size
   return std::numeric_limits<double>::quiet_NaN();
 }
 
+// Temp + rename, so that a reader (or a Ctrl-C) never sees half a file.
+void writeAtomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary);
+    out << text;
+    if (!out) throw OutputError(tmp.string() + ": cannot write the file");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) throw OutputError(path.string() + ": cannot write the file: " + ec.message());
+}
+
 double squaredError(double got, double want) {
   if (!std::isfinite(got)) return kMissingError * kMissingError;
   const double e = got / want - 1.0;
@@ -129,14 +142,14 @@ int runCalibrate(const StudyDef& study, CaseExecutor& executor, const StudyRunOp
     if (*r.objective < best) {
       best = *r.objective;
       bestValues = r.values;
-      std::ofstream out(fs::path(options.outputDir) / "best.yaml");
-      out << "# The best parameters of " << study.file << " (case " << r.number << ", weighted mean squared\n"
-          << "# relative error " << formatNumber(best) << "); include this file after " << study.scenarioPath << ".\n"
-          << caseFragmentText(study, r.values);
+      writeAtomically(fs::path(options.outputDir) / "best.yaml",
+                      "# The best parameters of " + study.file + " (case " + std::to_string(r.number) +
+                          ", weighted mean squared\n# relative error " + formatNumber(best) +
+                          "); include this file after " + study.scenarioPath + ".\n" + caseFragmentText(study, r.values));
     }
     convergence << r.number << "," << formatNumber(*r.objective) << "," << formatNumber(best) << ","
                 << formatNumber(std::sqrt(best)) << "\n";
-    std::ofstream(fs::path(options.outputDir) / "convergence.csv") << convergence.str();
+    writeAtomically(fs::path(options.outputDir) / "convergence.csv", convergence.str());
     rows.push_back(r);
     writeResults(study, options.outputDir, rows, true);
     if (!options.quiet)

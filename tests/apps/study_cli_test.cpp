@@ -189,31 +189,42 @@ TEST(Sweep, ResumedRunsOnlyWhatDidNotFinish) {
   EXPECT_EQ(tableWithoutWallTimes(out / "results.csv"), table);
 }
 
-TEST(Sweep, CtrlCKeepsWhatFinishedAndTheNextStartRunsTheRest) {
-  const fs::path out = freshDir("agridem_sweep_interrupt");
-  const fs::path log = fs::path(testing::TempDir()) / "agridem_sweep_interrupt.log";
-  // One case at a time; SIGINT (Ctrl-C) as soon as the first case has finished.
+// Starts `agridem <command> STUDY -o DIR --jobs 1` with its output into `log`, waits until
+// `ready()` (or 60 s), sends SIGINT (Ctrl-C) and returns the exit status and the output.
+template <class Ready>
+Result interruptWhen(const std::string& command, const std::string& study, const fs::path& out, Ready ready) {
+  const fs::path log = out.string() + ".log";
   const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
   if (pid == 0) {
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, STDOUT_FILENO);
     dup2(fd, STDERR_FILENO);
-    const std::string study = kStudies + "/hertz_impact_sweep.yaml", dir = out.string();
-    execl(kCli.c_str(), kCli.c_str(), "sweep", study.c_str(), "-o", dir.c_str(), "--jobs", "1", static_cast<char*>(nullptr));
+    const std::string dir = out.string();
+    execl(kCli.c_str(), kCli.c_str(), command.c_str(), study.c_str(), "-o", dir.c_str(), "--jobs", "1",
+          static_cast<char*>(nullptr));
     _exit(127);
   }
+  Result r;
+  if (pid < 0) return r;
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-  while (!fs::exists(out / "cases/1/case_done.txt") && std::chrono::steady_clock::now() < deadline)
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  while (!ready() && std::chrono::steady_clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(2));
   kill(pid, SIGINT);
   int status = 0;
   waitpid(pid, &status, 0);
   std::ostringstream text;
   text << std::ifstream(log).rdbuf();
-  const std::string output = text.str();
-  ASSERT_TRUE(WIFEXITED(status)) << output;
-  EXPECT_EQ(WEXITSTATUS(status), kExitInterrupted) << output;
+  r.output = text.str();
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(Sweep, CtrlCKeepsWhatFinishedAndTheNextStartRunsTheRest) {
+  const fs::path out = freshDir("agridem_sweep_interrupt");
+  // One case at a time; Ctrl-C as soon as the first case has finished.
+  const Result r = interruptWhen("sweep", kStudies + "/hertz_impact_sweep.yaml", out,
+                                 [&] { return fs::exists(out / "cases/1/case_done.txt"); });
+  const std::string& output = r.output;
+  EXPECT_EQ(r.exitCode, kExitInterrupted) << output;
   EXPECT_NE(output.find("interrupted: "), std::string::npos) << output;
   const size_t kept = readCsv(out / "results.csv").size() - 1;
   EXPECT_GE(kept, 1u);
@@ -274,6 +285,25 @@ TEST(Calibrate, RecoversTheDensityOfAMeasuredPeakForce) {
   EXPECT_EQ(rows[0].back(), "objective");
   EXPECT_LE(rows.size() - 1, 30u);
   EXPECT_TRUE(fs::exists(out / "run/convergence.csv"));
+}
+
+TEST(Calibrate, CtrlCKeepsTheBestSoFar) {
+  const fs::path dir = freshDir("agridem_calibrate_interrupt");
+  fs::create_directories(dir);
+  // A tolerance no run reaches: only Ctrl-C (after three evaluations) ends it.
+  std::ofstream(dir / "study.yaml") << "scenario: " << kStudies << "/hertz_impact.yaml\n"
+                                    << "vary:\n  materials.ball.density: {from: 500 kg/m^3, to: 5000 kg/m^3, start: 900 kg/m^3}\n"
+                                    << "targets:\n  peak_force_N: {value: 1.5 N}\noutputs: [peak_force_N]\n"
+                                    << "calibrate: {start_samples: 0, max_evaluations: 200, tolerance: 1e-15}\n";
+  const fs::path out = dir / "run";
+  const Result r = interruptWhen("calibrate", (dir / "study.yaml").string(), out,
+                                 [&] { return readCsv(out / "convergence.csv").size() >= 4; });
+  EXPECT_EQ(r.exitCode, kExitInterrupted) << r.output;
+  EXPECT_NE(r.output.find("stopped: interrupted"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out / "best.yaml"));
+  const size_t evaluations = readCsv(out / "results.csv").size() - 1;
+  EXPECT_GE(evaluations, 3u);
+  EXPECT_LT(evaluations, 200u);
 }
 
 TEST(Calibrate, FitsACurve) {
