@@ -591,10 +591,13 @@ ScenarioDef finishLoad(const YamlDocument& doc, std::vector<std::string>& proble
       if (!applyOverride(overridden.root, o, error))
         problems.push_back(o.file + ":" + std::to_string(o.line) + ": " + o.path + " = " + o.value + ": " + error);
     }
+    // The tree is whole without the overrides that could not be set: the file's and the other
+    // overrides' problems are reported with theirs.
+    ScenarioParser parser(overridden, baseDir, options);
+    ScenarioDef def = parser.parse(problems);
     if (!problems.empty()) throw ScenarioError(problems);
-    LoadOptions rest = options;
-    rest.overrides.clear();
-    return finishLoad(overridden, problems, baseDir, rest, file);
+    def.file = file;
+    return def;
   }
   ScenarioParser parser(doc, baseDir, options);
   ScenarioDef def = parser.parse(problems);

@@ -56,7 +56,8 @@ TEST(KeyOverride, ScenarioValidationNamesTheOverride) {
   const std::string path = std::string(AGRIDEM_SOURCE_DIR) + "/scenarios/demo_settle.yaml";
   LoadOptions options;
   options.overrides = {{"solver.durration", "8 ms", "study.yaml", 4},
-                       {"templates.sphere.radius", "2 kg", "study.yaml", 5}};
+                       {"templates.sphere.radius", "2 kg", "study.yaml", 5},
+                       {"specimen.origin[3]", "1 mm", "study.yaml", 6}};
   try {
     loadScenario(path, options);
     FAIL() << "accepted";
@@ -66,6 +67,10 @@ TEST(KeyOverride, ScenarioValidationNamesTheOverride) {
         << e.what();
     EXPECT_NE(std::find(p.begin(), p.end(),
                         "study.yaml:5: templates.sphere.radius = 2 kg: wrong dimension: expected length (m, mm), got mass (kg, g)"),
+              p.end())
+        << e.what();
+    // An override that cannot be set is reported with the others.
+    EXPECT_NE(std::find(p.begin(), p.end(), "study.yaml:6: specimen.origin[3] = 1 mm: specimen.origin has 3 items: no item [3]"),
               p.end())
         << e.what();
   }
