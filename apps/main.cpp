@@ -48,6 +48,17 @@ void printProblems(const app::ScenarioError& e) {
 // run the cases it sends them).
 int runStudy(bool calibration, const std::string& studyPath, const std::string& outputDir, std::optional<int> jobs,
              int threads, bool quiet, int argc, char** argv) {
+  if (calibration && !app::calibrateBuilt()) {
+    std::cerr << "agridem calibrate: this agridem was built without NLopt (install Debian's libnlopt-cxx-dev, "
+                 "e.g. with tools/setup.sh, and build again)\n";
+    return app::kExitUsage;
+  }
+  if (!app::mpiBuilt() && app::mpiLaunched()) {
+    // Every rank would run the whole study into the same folder.
+    std::cerr << "agridem: started by an MPI launcher, but this agridem was built without MPI (install Debian's "
+                 "libopenmpi-dev and openmpi-bin, e.g. with tools/setup.sh, and build again); on one machine use --jobs N\n";
+    return app::kExitUsage;
+  }
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
   app::ExecOptions exec;
