@@ -16,6 +16,7 @@ add_library(agridem_io
   study.cpp
   study_h5.cpp
   study_exec.cpp
+  study_plot.cpp
   sweep.cpp
 )
 add_library(agridem::io ALIAS agridem_io)

@@ -15,6 +15,7 @@
 #include "apps/output_h5.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
+#include "apps/study_plot.h"
 #include "apps/study_run.h"
 
 namespace app {
@@ -255,8 +256,9 @@ int runCalibrate(const StudyDef& study, CaseExecutor& executor, const StudyRunOp
   log << "stopped: " << why << "; best: case with objective " << formatNumber(best) << " (RMS relative error "
       << formatNumber(std::sqrt(best)) << ")";
   for (size_t k = 0; k < dims && k < bestValues.size(); ++k) log << "\n  " << study.vary[k].path << " = " << bestValues[k].text;
-  log << "\nfiles: " << (fs::path(options.outputDir) / "best.yaml").string() << ", results.csv, results.h5, convergence.csv; plots: "
-      << "/usr/bin/python3 tools/plot_study.py " << options.outputDir << "\n";
+  const std::vector<std::string> plots = writeStudyPlots(study, options.outputDir, rows, true);
+  log << "\nfiles: " << (fs::path(options.outputDir) / "best.yaml").string() << ", results.csv, results.h5, convergence.csv; "
+      << plots.size() << " plots in plots/ (SVG; PNG: /usr/bin/python3 tools/plot_study.py " << options.outputDir << ")\n";
   return why == "interrupted" ? kExitInterrupted : kExitOk;
 }
 

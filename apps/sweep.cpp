@@ -9,6 +9,7 @@
 #include "apps/output_h5.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
+#include "apps/study_plot.h"
 #include "apps/study_run.h"
 
 namespace app {
@@ -125,8 +126,10 @@ int runSweep(const StudyDef& study, CaseExecutor& executor, const StudyRunOption
   });
   const bool interrupted = options.stop && options.stop->load();
   log << formatResults(study, rows, false);
-  log << "table: " << (fs::path(options.outputDir) / "results.csv").string() << " (and results.h5); plots: "
-      << "/usr/bin/python3 tools/plot_study.py " << options.outputDir << "\n";
+  const std::vector<std::string> plots = writeStudyPlots(study, options.outputDir, rows, false);
+  log << "table: " << (fs::path(options.outputDir) / "results.csv").string() << " (and results.h5); "
+      << plots.size() << " plots in " << (fs::path(options.outputDir) / "plots").string() << "/ (SVG; PNG: "
+      << "/usr/bin/python3 tools/plot_study.py " << options.outputDir << ")\n";
   if (interrupted) {
     log << "interrupted: " << rows.size() << " of " << count << " cases in the table; run the same command again to run the rest\n";
     return kExitInterrupted;

@@ -130,6 +130,16 @@ TEST(Sweep, EveryRowIsHertzAndTheTableIsTheSameWithAnyJobs) {
     EXPECT_NEAR(std::stod(rows[i][force]) / hertzPeakForce(density, speed), 1.0, 2e-3)
         << "case " << rows[i][0] << ": v = " << speed << " m/s, rho = " << density << " kg/m^3";
   }
+  // The plots: each output against each key; against the density one line per speed, a point
+  // per case.
+  std::ostringstream svg;
+  svg << std::ifstream(hertz / "plots/peak_force_N__vs__materials.ball.density_kg_m_3.svg").rdbuf();
+  size_t circles = 0, lines = 0;
+  for (size_t at = svg.str().find("<circle"); at != std::string::npos; at = svg.str().find("<circle", at + 1)) ++circles;
+  for (size_t at = svg.str().find("<polyline"); at != std::string::npos; at = svg.str().find("<polyline", at + 1)) ++lines;
+  EXPECT_EQ(circles, 9u);
+  EXPECT_EQ(lines, 3u);
+  EXPECT_TRUE(fs::exists(hertz / "plots/steps__vs__specimen.particles_0_.velocity_2_m_s.svg"));
   // results.h5 holds the same numbers, one dataset per column ('/' of a unit written " per ").
   const std::vector<double> h5Force = readResultSeries((hertz / "results.h5").string(), "/results/peak_force_N");
   const std::vector<double> h5Density =
@@ -285,6 +295,7 @@ TEST(Calibrate, RecoversTheDensityOfAMeasuredPeakForce) {
   EXPECT_EQ(rows[0].back(), "objective");
   EXPECT_LE(rows.size() - 1, 30u);
   EXPECT_TRUE(fs::exists(out / "run/convergence.csv"));
+  EXPECT_TRUE(fs::exists(out / "run/plots/convergence.svg"));
 }
 
 TEST(Calibrate, CtrlCKeepsTheBestSoFar) {
