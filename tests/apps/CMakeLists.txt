@@ -17,3 +17,13 @@ agridem_add_test(apps_kill_test SOURCES kill_test.cpp LIBS agridem_io ${HDF5_CXX
 target_include_directories(apps_kill_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(apps_kill_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>" ${HDF5_DEFINITIONS})
 add_dependencies(apps_kill_test agridem)
+# Key-path overrides, study files, designs (fast, in-process).
+agridem_add_test(apps_study_test SOURCES study_test.cpp LIBS agridem_io)
+# agridem sweep and calibrate end to end on the Hertz impact study (about 10 s): --jobs 1,
+# --jobs 2 and, when built with MPI, mpirun -np 2.
+agridem_add_test(apps_study_cli_test SOURCES study_cli_test.cpp LIBS agridem_io)
+target_compile_definitions(apps_study_cli_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+if(AGRIDEM_MPIEXEC)
+  target_compile_definitions(apps_study_cli_test PRIVATE AGRIDEM_MPIEXEC="${AGRIDEM_MPIEXEC}")
+endif()
+add_dependencies(apps_study_cli_test agridem)
