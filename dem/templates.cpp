@@ -2,13 +2,54 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <mutex>
+#include <string>
 #include <utility>
 #include <vector>
 
 namespace dem {
 
-TemplateProperties computeTemplateProperties(const TemplateDef& def, double density,
-                                             int columnsPerAxis) {
+namespace {
+
+/// The union's integration costs about 0.1 s a clump template, and a run creates its World
+/// more than once (check, time-step estimate, the run; a study's cases): the results are kept
+/// per process, keyed by the exact bits of the spheres, the density and the grid.
+std::string propertiesKey(const TemplateDef& def, double density, int columnsPerAxis) {
+  std::string key;
+  auto append = [&key](const void* p, size_t n) { key.append(static_cast<const char*>(p), n); };
+  append(&density, sizeof density);
+  append(&columnsPerAxis, sizeof columnsPerAxis);
+  for (const SphereDef& sp : def.spheres) {
+    append(sp.localCenter.data(), 3 * sizeof(double));
+    append(&sp.radius, sizeof sp.radius);
+  }
+  return key;
+}
+
+TemplateProperties integrateTemplateProperties(const TemplateDef& def, double density, int columnsPerAxis);
+
+}  // namespace
+
+TemplateProperties computeTemplateProperties(const TemplateDef& def, double density, int columnsPerAxis) {
+  if (def.spheres.size() <= 1) return integrateTemplateProperties(def, density, columnsPerAxis);
+  static std::mutex mutex;
+  static std::map<std::string, TemplateProperties> known;
+  const std::string key = propertiesKey(def, density, columnsPerAxis);
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = known.find(key);
+    if (it != known.end()) return it->second;
+  }
+  const TemplateProperties p = integrateTemplateProperties(def, density, columnsPerAxis);
+  const std::lock_guard<std::mutex> lock(mutex);
+  known.emplace(key, p);
+  return p;
+}
+
+namespace {
+
+TemplateProperties integrateTemplateProperties(const TemplateDef& def, double density, int columnsPerAxis) {
   TemplateProperties out;
   const size_t sphereCount = def.spheres.size();
 
@@ -106,5 +147,7 @@ TemplateProperties computeTemplateProperties(const TemplateDef& def, double dens
   out.isotropic = false;
   return out;
 }
+
+}  // namespace
 
 }  // namespace dem
