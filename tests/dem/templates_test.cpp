@@ -62,5 +62,24 @@ TEST(Templates, TwoSphereUnionMatchesIndependentIntegration) {
   EXPECT_LT(p.mass, 2 * density * 4.0 / 3.0 * M_PI * r * r * r);
 }
 
+TEST(Templates, KeptPropertiesAnswerOnlyTheSameSpheresAndDensity) {
+  // The union's integration is kept per process (computeTemplateProperties): a second call
+  // gives the same bits, and a change of density, of a radius or of a centre by one ulp is a
+  // new integration, not the kept result.
+  const TemplateDef t{"pair", {SphereDef{Vec3(-0.001, 0, 0), 0.002}, SphereDef{Vec3(0.001, 0, 0), 0.002}}, 0};
+  const TemplateProperties a = computeTemplateProperties(t, 2650.0, 300);
+  const TemplateProperties b = computeTemplateProperties(t, 2650.0, 300);
+  EXPECT_EQ(a.mass, b.mass);
+  EXPECT_EQ(a.inertia, b.inertia);
+  EXPECT_DOUBLE_EQ(computeTemplateProperties(t, 1325.0, 300).mass, 0.5 * a.mass);
+  TemplateDef larger = t;
+  larger.spheres[1].radius = 0.003;
+  EXPECT_GT(computeTemplateProperties(larger, 2650.0, 300).mass, a.mass);
+  TemplateDef moved = t;
+  moved.spheres[1].localCenter.x() = std::nextafter(0.001, 1.0);
+  EXPECT_NE(computeTemplateProperties(moved, 2650.0, 300).centerOfMass.x(), a.centerOfMass.x());
+  EXPECT_NE(computeTemplateProperties(t, 2650.0, 301).mass, a.mass);  // another grid
+}
+
 }  // namespace
 }  // namespace dem
