@@ -25,6 +25,8 @@
 #   REPEATS     runs per build and variant (default 3)
 #   STEPS       steps of the real-rate variants (default 20000)
 #   MAX_STEPS   if set, every variant stops after this many steps (a quick check of the script)
+#   THREADS     if set, `--threads THREADS` for every run (default: the program's, every core;
+#               a commit before the threads accepts the option and runs on one)
 #   JOBS        parallel compile jobs (default 2)
 #   CMAKE_ARGS  more arguments for configuring a build folder the script creates (e.g.
 #               -DCMAKE_CXX_COMPILER_LAUNCHER=ccache; an existing BUILD_DIR keeps its own)
@@ -114,6 +116,7 @@ run_variant() {  # run_variant <old|new> <variant>: appends "us_per_step particl
     *_real_rate) scenario=${variant%_real_rate}; args+=(--real-rate --steps "${MAX_STEPS:-$STEPS}") ;;
     *) [ -z "$MAX_STEPS" ] || args+=(--steps "$MAX_STEPS") ;;
   esac
+  [ -z "${THREADS:-}" ] || args+=(--threads "$THREADS")
   out=$SCRATCH/out-$side
   rm -rf "$out"
   if ! "$bin" run "$tree/scenarios/$scenario.yaml" -o "$out" -q "${args[@]}" >"$SCRATCH/run.txt" 2>&1; then
