@@ -397,7 +397,8 @@ void computeBondForces(WorldState& s) {
     // The lane kernels of the blocks on the threads (each writes its block only), then the
     // adds to the particles and the hand-overs in block order on this thread: the same
     // operations in the same order for every thread count.
-    forEachChunk(blockCount, s.threadCount, [&](int i) { computeBondBlockLanes(s, i, anyDamped); });
+    forEachChunk(blockCount, stageThreads(s, static_cast<int>(bt.particleA.size())),
+                 [&](int i) { computeBondBlockLanes(s, i, anyDamped); });
     for (int i = 0; i < blockCount; ++i) scatterBondBlock(s, i, anyDamped, totals);
   }
 #if AGRIDEM_X86_AVX2

@@ -318,7 +318,8 @@ void computePairForces(WorldState& s) {
     *begin = chunk * kPairChunkSpheres;
     *end = std::min(sphereCount, *begin + kPairChunkSpheres);
   };
-  if (s.threadCount <= 1) {
+  const int threads = stageThreads(s, sphereCount);
+  if (threads <= 1) {
     for (int c = 0; c < chunkCount; ++c) {
       int begin = 0, end = 0;
       rowsOf(c, &begin, &end);
@@ -340,14 +341,14 @@ void computePairForces(WorldState& s) {
       buildIncomingPairs(s);
       s.pairIncomingVersion = s.pairListVersion;
     }
-    forEachChunk(chunkCount, s.threadCount, [&](int c) {
+    forEachChunk(chunkCount, threads, [&](int c) {
       int begin = 0, end = 0;
       rowsOf(c, &begin, &end);
       pairRows<true>(s, begin, end, chunkTotals[c]);
     });
     const int particleCount = static_cast<int>(s.position.size());
-    const int parts = std::max(1, std::min(s.threadCount, particleCount / kParticlesPerThreadPart));
-    forEachChunk(parts, s.threadCount, [&](int part) {
+    const int parts = std::max(1, std::min(threads, particleCount / kParticlesPerThreadPart));
+    forEachChunk(parts, threads, [&](int part) {
       int begin = 0, end = 0;
       splitRange(particleCount, parts, part, 1, &begin, &end);
       gatherPairLoads(s, begin, end, rolling);

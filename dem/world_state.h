@@ -101,6 +101,8 @@ inline constexpr int kWallChunkSpheres = 32;
 /// sphere arrays by sphere (0..sphereCount-1); spheres of one particle are consecutive.
 /// Most threads of a step (World::setThreadCount clamps to it).
 inline constexpr int kMaxThreads = 256;
+/// WorldState::minimumParallelItems by default (docs/dem.md, "Threads": measured on 2 cores).
+inline constexpr int kDefaultMinimumParallelItems = 2000;
 /// Fewest particles per thread's part of the integrator's straight loops and of the pair
 /// stage's gather (fewer: fewer parts; the split does not change the results).
 inline constexpr int kParticlesPerThreadPart = 64;
@@ -111,6 +113,11 @@ inline constexpr int kPairChunkSpheres = 128;
 struct WorldState {
   WorldDef def;                                 ///< as given (validated)
   int threadCount = 1;                          ///< World::setThreadCount
+  /// A stage runs on the threads only with at least this many items (particles, clumps,
+  /// spheres, bonds, wall-candidate spheres; stageThreads): below it the threads' start and
+  /// join cost more than they save. Any value gives the same results; tests set 0 to run the
+  /// threaded ways on small worlds.
+  int minimumParallelItems = kDefaultMinimumParallelItems;
   double dt = 0.0;
   double time = 0.0;
   int64_t stepCount = 0;
@@ -234,6 +241,12 @@ struct WorldState {
 /// ...) from the per-particle arrays; called at creation, and by any code that changes a mass
 /// or inertia through World::stateUnchecked (tests that hold a particle fixed). dem/world.cpp.
 void fillCoordinateArrays(WorldState& s);
+
+/// The threads a stage of `items` items runs on: s.threadCount, or 1 below
+/// s.minimumParallelItems.
+inline int stageThreads(const WorldState& s, int items) {
+  return items >= s.minimumParallelItems ? s.threadCount : 1;
+}
 
 // Stage functions of the step (each in its own .cpp), in the order World::step calls them.
 void buildNeighborLists(WorldState& s);            // dem/neighbor_grid.cpp

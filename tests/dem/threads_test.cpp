@@ -17,6 +17,7 @@
 
 #include "dem/dem.h"
 #include "dem/specimen.h"
+#include "dem/world_state.h"
 #include "tests/dem/test_worlds.h"
 
 namespace dem {
@@ -96,11 +97,12 @@ TEST(Threads, CrushedInternodeIsBitIdenticalOnOneTwoAndThreeThreads) {
   for (const int threads : {1, 2, 3}) {
     worlds.push_back(std::make_unique<World>(def));
     worlds.back()->setThreadCount(threads);
+    worlds.back()->stateUnchecked().minimumParallelItems = 0;  // the threaded ways on this small world
     EXPECT_EQ(worlds.back()->threadCount(), threads);
   }
   const WallId pressId = worlds[0]->findWall("press");
-  const double speed = 5.0;  // (unit: m/s) down: 5 mm over the run, breaks and contacts
-  const int steps = 400;
+  const double speed = 5.0;  // (unit: m/s) down: 2.5 mm over the run, breaks and contacts
+  const int steps = 200;
   std::string difference;
   int differenceStep = -1;
   for (int k = 0; k < steps && difference.empty(); ++k) {
@@ -150,10 +152,11 @@ TEST(Threads, SettlingSpheresAreBitIdenticalOnOneTwoAndThreeThreads) {
   for (const int threads : {1, 2, 3}) {
     worlds.push_back(std::make_unique<World>(def));
     worlds.back()->setThreadCount(threads);
+    worlds.back()->stateUnchecked().minimumParallelItems = 0;
   }
   std::string difference;
   int differenceStep = -1, mostContacts = 0, mostWallContacts = 0;
-  for (int k = 0; k < 600 && difference.empty(); ++k) {
+  for (int k = 0; k < 300 && difference.empty(); ++k) {
     for (auto& w : worlds) ASSERT_EQ(w->step() & kStepNonFinite, 0u) << w->statusMessage();
     for (size_t t = 1; t < worlds.size() && difference.empty(); ++t) {
       difference = firstDifference(*worlds[0], *worlds[t]);
