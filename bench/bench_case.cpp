@@ -8,7 +8,7 @@
 //   settle_atoms.txt / packed_atoms.txt   one sphere a line: x y z radius vx vy vz (SI)
 //   plate.stl / box.stl                   the floor plate / the open box (metres)
 // The number of steps comes from --steps, else from the environment variable STEPS, else
-// 20000. THREADS is read and reported; the DEM core steps on one thread.
+// 20000. THREADS: the step's threads (World::setThreadCount, default 1), reported.
 //
 // Output, on stdout: the line the peers' run_all.sh parses,
 //   RESULT N=<n> steps=<s> loop_s=<seconds> pair_contacts=<..> wall_contacts=<..> ke=<J> ...
@@ -323,9 +323,8 @@ int main(int argc, char** argv) {
   }
   dem::World& world = *worldStorage;
   for (const std::string& w : world.warnings()) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  if (threadsAsked > 1) {
-    std::fprintf(stderr, "note: THREADS=%d asked; the DEM core steps on one thread\n", threadsAsked);
-  }
+  // THREADS: the step's threads (World::setThreadCount; the results are the same for any count).
+  world.setThreadCount(std::max(1, threadsAsked));
 
   const std::vector<CountPlane> planes = distinctPlanes(mesh);
   const std::vector<Vec3> initial(world.positions().begin(), world.positions().end());
@@ -367,8 +366,8 @@ int main(int argc, char** argv) {
               static_cast<long long>(start.pairContacts), static_cast<long long>(start.wallContacts),
               end.agridemPairContacts, end.agridemWallContacts);
   if (caseName == "settle") std::printf(" floor_particles=%lld", static_cast<long long>(end.wallContacts));
-  std::printf(" ke_rot=%.4g max_disp_um=%.4g threads=1 status=%s\n", end.kineticRotational,
-              1e6 * end.maxDisplacement, statusSeen == dem::kStepOk ? "ok" : "problem");
+  std::printf(" ke_rot=%.4g max_disp_um=%.4g threads=%d status=%s\n", end.kineticRotational,
+              1e6 * end.maxDisplacement, world.threadCount(), statusSeen == dem::kStepOk ? "ok" : "problem");
 
   const dem::StepProfile& p = world.profile();
   const double staged = p.integrate + p.walls + p.broadphase + p.pairForces + p.wallForces;

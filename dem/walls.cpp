@@ -363,7 +363,7 @@ void computeWallForces(WorldState& s) {
   bounds.push_back(candidateCount);
   const int chunkCount = static_cast<int>(bounds.size()) - 1;
   if (static_cast<int>(s.wallChunks.size()) < chunkCount) s.wallChunks.resize(static_cast<size_t>(chunkCount));
-  forEachChunk(chunkCount, stageThreads(s, candidateCount),
+  forEachChunk(chunkCount, stageThreads(s, candidateCount * kWallItemsPerCandidate),
                [&](int c) { wallContactsOfChunk(s, bounds[c], bounds[c + 1], s.wallChunks[c]); });
   // The chunks' sums in chunk order.
   double maxStiffness = s.maxStiffnessPerMass, maxOverlapRatio = s.maxOverlapRatio;

@@ -153,7 +153,7 @@ AGRIDEM_HOT_CLONES uint64_t sphereHalf2(int coordinateCount, double dt, double* 
 /// (each coordinate's update is independent of the others: any split gives the same bits).
 bool integrateSpheresHalf1(WorldState& s) {
   const int n = static_cast<int>(s.position.size());
-  const int parts = std::max(1, std::min(stageThreads(s, n), n / kParticlesPerThreadPart));
+  const int parts = std::max(1, std::min(stageThreads(s, n / kIntegratorItemsPerWorkItem), n / kParticlesPerThreadPart));
   uint64_t nonFinitePart[kMaxThreads] = {};
   const bool renormalise = (s.stepCount & 1023) == 0;
   forEachChunk(parts, parts, [&](int part) {
@@ -200,7 +200,7 @@ bool integrateHalf1(WorldState& s) {
   // loop sets their w to 0 L).
   std::vector<Vec3>& guess = s.clumpSpinGuess;
   for (size_t j = 0; j < s.clumpParticles.size(); ++j) guess[j] = s.angularVelocity[s.clumpParticles[j]];
-  const int parts = std::max(1, std::min(stageThreads(s, n), n / kParticlesPerThreadPart));
+  const int parts = std::max(1, std::min(stageThreads(s, n / kIntegratorItemsPerWorkItem), n / kParticlesPerThreadPart));
   uint64_t nonFinitePart[kMaxThreads] = {};
   forEachChunk(parts, parts, [&](int part) {
     int begin = 0, end = 0;
@@ -217,7 +217,8 @@ bool integrateHalf1(WorldState& s) {
   // exact rotation, renormalised every 1024 steps against round-off drift.
   const bool renormalise = (s.stepCount & 1023) == 0;
   const int sphereCount = static_cast<int>(s.sphereParticles.size());
-  const int sphereParts = std::max(1, std::min(stageThreads(s, sphereCount), sphereCount / kParticlesPerThreadPart));
+  const int sphereParts =
+      std::max(1, std::min(stageThreads(s, sphereCount / kIntegratorItemsPerWorkItem), sphereCount / kParticlesPerThreadPart));
   forEachChunk(sphereParts, sphereParts, [&](int part) {
     int begin = 0, end = 0;
     splitRange(sphereCount, sphereParts, part, 1, &begin, &end);
@@ -240,7 +241,7 @@ bool integrateHalf1(WorldState& s) {
 // the clumps' angular velocity.
 bool integrateHalf2(WorldState& s) {
   const int n = static_cast<int>(s.position.size());
-  const int parts = std::max(1, std::min(stageThreads(s, n), n / kParticlesPerThreadPart));
+  const int parts = std::max(1, std::min(stageThreads(s, n / kIntegratorItemsPerWorkItem), n / kParticlesPerThreadPart));
   uint64_t nonFinitePart[kMaxThreads] = {};
   forEachChunk(parts, parts, [&](int part) {
     int begin = 0, end = 0;

@@ -102,7 +102,12 @@ inline constexpr int kWallChunkSpheres = 32;
 /// Most threads of a step (World::setThreadCount clamps to it).
 inline constexpr int kMaxThreads = 256;
 /// WorldState::minimumParallelItems by default (docs/dem.md, "Threads": measured on 2 cores).
+/// An item is about 20-40 ns of a stage's work: a bond, a clump, a sphere of the pair stage;
+/// eight particles of the integrator's straight loops (memory-bound, about 3 ns a particle);
+/// an eighth of a wall-candidate sphere (about 150 ns a contact).
 inline constexpr int kDefaultMinimumParallelItems = 2000;
+inline constexpr int kIntegratorItemsPerWorkItem = 8;
+inline constexpr int kWallItemsPerCandidate = 8;
 /// Fewest particles per thread's part of the integrator's straight loops and of the pair
 /// stage's gather (fewer: fewer parts; the split does not change the results).
 inline constexpr int kParticlesPerThreadPart = 64;
