@@ -1,8 +1,13 @@
-// Broadphase: a uniform cell grid with a Verlet skin. The sphere-sphere candidate list holds
-// every pair closer than r_i + r_j + skin and the sphere-wall list every (sphere, triangle)
-// closer than r + skin; both stay valid until a sphere has moved, or a wall's vertex has
-// moved, far enough to close the skin (neighborListsExpired). The tangential history of the
-// pairs is carried across a rebuild by merging the old and new lists, both sorted by (i, j).
+// Broadphase: a uniform cell grid with a Verlet skin of its own per sphere. Sphere i has a
+// margin h_i (skin/2, or more for a sphere much faster than the bulk at the rebuild); the
+// sphere-sphere candidate list holds every pair closer than r_i + r_j + h_i + h_j and the
+// sphere-wall list every (sphere, triangle) closer than r_i + 2 h_i. Both stay valid while each
+// sphere has moved by at most its own margin, and by at most 2 h_i less the largest wall
+// displacement (neighborListsExpired; the proof is in docs/dem.md, "Neighbour search").
+// The grid spans the robust extent of the spheres, not their bounding box: a stray far away
+// is clamped into a boundary cell and neither stretches the cells nor adds any. The
+// tangential history of the pairs is carried across a rebuild by merging the old and new
+// lists, both sorted by (i, j).
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -13,21 +18,70 @@ namespace dem {
 
 namespace {
 
-int clampInt(int v, int lo, int hi) { return std::max(lo, std::min(v, hi)); }
+/// Fraction of the spheres left out at each end of each axis when the robust extent of the
+/// bulk is taken (1 %), and the margin added to that extent on each side, as a fraction of
+/// its length (50 %): a uniform bar or a normal cloud is then covered whole, while a few
+/// strays are clamped into the boundary cells whatever their distance.
+constexpr double kExtentQuantile = 0.01;
+constexpr double kExtentMargin = 0.5;
+/// A sphere gets a wider margin when its speed is above this multiple of the bulk's (the
+/// 90th percentile of the sphere speeds): one somewhat faster than the bulk expires the list
+/// about when the bulk does anyway.
+constexpr double kBulkSpeedQuantile = 0.9;
+constexpr double kWideSpeedRatio = 2.0;
+
+/// Cell coordinate along one axis, clamped to [0, dims - 1] before the conversion to int (a
+/// far stray would overflow an int). Clamping is monotone and does not increase the distance
+/// between two coordinates, so two spheres in neighbouring cells before clamping are in the
+/// same or neighbouring cells after it: no pair within one cell size is missed.
+int cellCoord(const WorldState& s, double x, int axis) {
+  const double c = std::floor((x - s.gridOrigin[axis]) / s.cellSize);
+  return static_cast<int>(std::clamp(c, 0.0, static_cast<double>(s.gridDims[axis] - 1)));
+}
 
 std::array<int, 3> cellCoords(const WorldState& s, const Vec3& p) {
-  std::array<int, 3> c{};
-  for (int a = 0; a < 3; ++a) {
-    c[a] = clampInt(static_cast<int>(std::floor((p[a] - s.gridOrigin[a]) / s.cellSize)), 0, s.gridDims[a] - 1);
-  }
-  return c;
+  return {cellCoord(s, p[0], 0), cellCoord(s, p[1], 1), cellCoord(s, p[2], 2)};
 }
 
 int cellIndex(const WorldState& s, int x, int y, int z) {
   return (z * s.gridDims[1] + y) * s.gridDims[0] + x;
 }
 
-// Bins the spheres into the grid (counting sort by cell).
+/// The value of rank k (0-based) of `values` (reordered).
+double valueOfRank(std::vector<double>& values, size_t k) {
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+/// Per-sphere margins from the speeds at the rebuild: h_i = h0 min(K, v_i / v_bulk) for a
+/// sphere faster than kWideSpeedRatio v_bulk, else h0 = skin / 2 (K = maxSkinFactor). The
+/// speed of a sphere of a clump is bounded by |v| + |w| |c| (c: its centre from the COM).
+void assignMargins(WorldState& s) {
+  const int sphereCount = static_cast<int>(s.spherePos.size());
+  const double baseMargin = 0.5 * s.def.skin;
+  const double maxFactor = s.def.maxSkinFactor;
+  s.sphereMargin.assign(sphereCount, baseMargin);
+  s.sphereWide.assign(sphereCount, 0);
+  if (sphereCount == 0 || !(maxFactor > 1.0) || !(baseMargin > 0.0)) return;
+  std::vector<double>& speed = s.scratchValues;
+  speed.resize(sphereCount);
+  for (int i = 0; i < sphereCount; ++i) {
+    const int o = s.owner[i];
+    speed[i] = s.velocity[o].norm() + s.angularVelocity[o].norm() * s.sphereLocal[i].norm();
+  }
+  std::vector<double> sorted(speed);
+  const double bulkSpeed = valueOfRank(sorted, static_cast<size_t>(kBulkSpeedQuantile * (sphereCount - 1)));
+  for (int i = 0; i < sphereCount; ++i) {
+    if (!(speed[i] > kWideSpeedRatio * bulkSpeed)) continue;  // also false for a NaN speed
+    const double factor = speed[i] >= maxFactor * bulkSpeed ? maxFactor : speed[i] / bulkSpeed;
+    s.sphereMargin[i] = baseMargin * factor;
+    s.sphereWide[i] = 1;
+  }
+}
+
+/// Bins the spheres into the grid (counting sort by cell). The grid spans the robust extent of
+/// the centres (kExtentQuantile, kExtentMargin) within their bounding box; spheres outside it
+/// go to the boundary cells (cellCoord).
 void binSpheres(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
@@ -36,9 +90,26 @@ void binSpheres(WorldState& s) {
     hi = hi.cwiseMax(p);
   }
   if (sphereCount == 0) lo = hi = Vec3::Zero();
-  // Cells at least as large as the largest interaction distance, and not more cells than
-  // a few per sphere (sparse systems would otherwise allocate huge empty grids).
+  s.sphereBoundsLo = lo;
+  s.sphereBoundsHi = hi;
+  // Cells at least as large as the largest interaction distance of two spheres of base
+  // margin (wide spheres search further, buildPairList).
   s.cellSize = std::max(2.0 * s.maxRadius + s.def.skin, 1e-9);
+  const size_t outliers = static_cast<size_t>(kExtentQuantile * std::max(sphereCount - 1, 0));
+  if (outliers > 0) {
+    std::vector<double>& coordinate = s.scratchValues;
+    for (int a = 0; a < 3; ++a) {
+      coordinate.resize(sphereCount);
+      for (int i = 0; i < sphereCount; ++i) coordinate[i] = s.spherePos[i][a];
+      const double qLo = valueOfRank(coordinate, outliers);
+      const double qHi = valueOfRank(coordinate, sphereCount - 1 - outliers);
+      const double margin = kExtentMargin * (qHi - qLo) + s.cellSize;
+      lo[a] = std::max(lo[a], qLo - margin);
+      hi[a] = std::min(hi[a], qHi + margin);
+    }
+  }
+  // Not more cells than a few per sphere (sparse systems would otherwise allocate huge empty
+  // grids).
   const double maxCells = std::max(64.0, 8.0 * sphereCount);
   for (;;) {
     double total = 1.0;
@@ -71,33 +142,94 @@ bool isExcluded(const WorldState& s, int i, int j) {
   return std::binary_search(s.excludedPairs.begin(), s.excludedPairs.end(), key);
 }
 
-// Sphere-sphere candidates, then the history merge.
+uint64_t pairKeyOf(int i, int j) { return (static_cast<uint64_t>(i) << 32) | static_cast<uint32_t>(j); }
+
+/// Pairs with a wide sphere w (margin above the base one): its reach r_w + h_w + r_j + h_j can
+/// exceed one cell, so it searches the cells of the box p_w +- (r_w + h_w + r_max + h_max)
+/// (clamped like the centres, so no sphere in the box is missed). A pair of two wide spheres
+/// is taken from the lower index's search. Keys (i << 32 | j, i < j), sorted.
+void gatherWidePairs(WorldState& s, double maxMargin) {
+  std::vector<uint64_t>& pairs = s.scratchWidePairs;
+  pairs.clear();
+  const int sphereCount = static_cast<int>(s.spherePos.size());
+  for (int w = 0; w < sphereCount; ++w) {
+    if (!s.sphereWide[w]) continue;
+    const Vec3& pw = s.spherePos[w];
+    const double rw = s.radius[w], hw = s.sphereMargin[w];
+    const int ow = s.owner[w];
+    const double boxHalf = rw + hw + s.maxRadius + maxMargin;
+    std::array<int, 3> c0{}, c1{};
+    for (int a = 0; a < 3; ++a) {
+      c0[a] = cellCoord(s, pw[a] - boxHalf, a);
+      c1[a] = cellCoord(s, pw[a] + boxHalf, a);
+    }
+    for (int z = c0[2]; z <= c1[2]; ++z) {
+      for (int y = c0[1]; y <= c1[1]; ++y) {
+        for (int x = c0[0]; x <= c1[0]; ++x) {
+          const int cell = cellIndex(s, x, y, z);
+          for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
+            const int j = s.cellSpheres[k];
+            if (j == w || s.owner[j] == ow || (s.sphereWide[j] && j < w)) continue;
+            const double reach = rw + s.radius[j] + hw + s.sphereMargin[j];
+            if ((s.spherePos[j] - pw).squaredNorm() >= reach * reach) continue;
+            const int i = std::min(w, j), jj = std::max(w, j);
+            if (isExcluded(s, i, jj)) continue;
+            pairs.push_back(pairKeyOf(i, jj));
+          }
+        }
+      }
+    }
+  }
+  std::sort(pairs.begin(), pairs.end());
+}
+
+// Sphere-sphere candidates, then the history merge. Pairs of two spheres of base margin come
+// from the 27 cells around the lower index (their reach r_i + r_j + skin is at most one cell);
+// pairs with a wide sphere from gatherWidePairs.
 void buildPairList(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
+  double maxMargin = 0.0;
+  bool anyWide = false;
+  for (int i = 0; i < sphereCount; ++i) {
+    maxMargin = std::max(maxMargin, s.sphereMargin[i]);
+    anyWide = anyWide || s.sphereWide[i];
+  }
+  if (anyWide) {
+    gatherWidePairs(s, maxMargin);
+  } else {
+    s.scratchWidePairs.clear();
+  }
+  const std::vector<uint64_t>& widePairs = s.scratchWidePairs;
+  size_t wideCursor = 0;
   const double skin = s.def.skin;
   std::vector<int> newStart(sphereCount + 1, 0);
   std::vector<int>& newOther = s.scratchOther;
   newOther.clear();
   for (int i = 0; i < sphereCount; ++i) {
-    const Vec3& pi = s.spherePos[i];
-    const double ri = s.radius[i];
-    const int oi = s.owner[i];
-    const auto c = cellCoords(s, pi);
     const size_t segmentBegin = newOther.size();
-    for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, s.gridDims[2] - 1); ++z) {
-      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, s.gridDims[1] - 1); ++y) {
-        for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, s.gridDims[0] - 1); ++x) {
-          const int cell = cellIndex(s, x, y, z);
-          for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
-            const int j = s.cellSpheres[k];
-            if (j <= i || s.owner[j] == oi) continue;
-            const double reach = ri + s.radius[j] + skin;
-            if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
-            if (isExcluded(s, i, j)) continue;
-            newOther.push_back(j);
+    if (!s.sphereWide[i]) {
+      const Vec3& pi = s.spherePos[i];
+      const double ri = s.radius[i];
+      const int oi = s.owner[i];
+      const auto c = cellCoords(s, pi);
+      for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, s.gridDims[2] - 1); ++z) {
+        for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, s.gridDims[1] - 1); ++y) {
+          for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, s.gridDims[0] - 1); ++x) {
+            const int cell = cellIndex(s, x, y, z);
+            for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
+              const int j = s.cellSpheres[k];
+              if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
+              const double reach = ri + s.radius[j] + skin;
+              if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
+              if (isExcluded(s, i, j)) continue;
+              newOther.push_back(j);
+            }
           }
         }
       }
+    }
+    for (; wideCursor < widePairs.size() && static_cast<int>(widePairs[wideCursor] >> 32) == i; ++wideCursor) {
+      newOther.push_back(static_cast<int>(widePairs[wideCursor] & 0xffffffffu));
     }
     std::sort(newOther.begin() + static_cast<std::ptrdiff_t>(segmentBegin), newOther.end());
     newStart[i + 1] = static_cast<int>(newOther.size());
@@ -134,11 +266,13 @@ void buildPairList(WorldState& s) {
   }
 }
 
-// Sphere-wall candidates: every (sphere, triangle) within r + skin, gathered per triangle
-// through the cells its inflated bounding box covers, then sorted by sphere (CSR).
+// Sphere-wall candidates: every (sphere, triangle) within r_i + 2 h_i, gathered per triangle
+// through the cells its inflated bounding box covers (clamped like the centres), then sorted
+// by sphere (CSR). A triangle whose inflated box misses the spheres' bounding box has none.
 void buildWallList(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
-  const double skin = s.def.skin;
+  double maxMargin = 0.0;
+  for (int i = 0; i < sphereCount; ++i) maxMargin = std::max(maxMargin, s.sphereMargin[i]);
   struct Candidate { int sphere, wall, triangle; };
   std::vector<Candidate> found;
   for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
@@ -146,11 +280,11 @@ void buildWallList(WorldState& s) {
     if (wall.isPlane) {
       for (int i = 0; i < sphereCount; ++i) {
         const double d = std::abs((s.spherePos[i] - wall.planePoint).dot(wall.planeNormal));
-        if (d < s.radius[i] + skin) found.push_back({i, w, -1});
+        if (d < s.radius[i] + 2.0 * s.sphereMargin[i]) found.push_back({i, w, -1});
       }
       continue;
     }
-    const double inflate = s.maxRadius + skin;
+    const double inflate = s.maxRadius + 2.0 * maxMargin;
     for (int t = 0; t < static_cast<int>(wall.triangles.size()); ++t) {
       const auto& tri = wall.triangles[t];
       const Vec3 lo = wall.vertices[tri[0]].cwiseMin(wall.vertices[tri[1]]).cwiseMin(wall.vertices[tri[2]]) - Vec3::Constant(inflate);
@@ -158,10 +292,9 @@ void buildWallList(WorldState& s) {
       std::array<int, 3> c0{}, c1{};
       bool outside = false;
       for (int a = 0; a < 3; ++a) {
-        const double gridHi = s.gridOrigin[a] + s.gridDims[a] * s.cellSize;
-        if (hi[a] < s.gridOrigin[a] - s.cellSize || lo[a] > gridHi + s.cellSize) outside = true;
-        c0[a] = clampInt(static_cast<int>(std::floor((lo[a] - s.gridOrigin[a]) / s.cellSize)), 0, s.gridDims[a] - 1);
-        c1[a] = clampInt(static_cast<int>(std::floor((hi[a] - s.gridOrigin[a]) / s.cellSize)), 0, s.gridDims[a] - 1);
+        if (hi[a] < s.sphereBoundsLo[a] || lo[a] > s.sphereBoundsHi[a]) outside = true;
+        c0[a] = cellCoord(s, lo[a], a);
+        c1[a] = cellCoord(s, hi[a], a);
       }
       if (outside) continue;
       for (int z = c0[2]; z <= c1[2]; ++z) {
@@ -170,7 +303,7 @@ void buildWallList(WorldState& s) {
             const int cell = cellIndex(s, x, y, z);
             for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
               const int i = s.cellSpheres[k];
-              const double reach = s.radius[i] + skin;
+              const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
               Vec3 closest;
               if (wallFeatureDistanceSquared(wall, t, s.spherePos[i], &closest) < reach * reach) {
                 found.push_back({i, w, t});
@@ -197,29 +330,25 @@ void buildWallList(WorldState& s) {
     if (s.wallCandStart[i + 1] > s.wallCandStart[i]) s.wallCandSpheres.push_back(i);
 }
 
-/// Largest |p_i - q_i|^2 over n points (flat x, y, z arrays). The maximum is taken over the
-/// bit patterns as unsigned integers, which order non-negative doubles as their values do: an
-/// integer maximum vectorises, a floating-point one does not without relaxed math.
-AGRIDEM_HOT_CLONES double maxSquaredDisplacement(int n, const double* __restrict p, const double* __restrict q) {
-  uint64_t largest = 0;
+/// Whether any of n points (flat x, y, z arrays) has |p_i - q_i| > limit_i, with
+/// limit_i = min(h_i, 2 h_i - wallShift) (any negative limit counts as exceeded). One flag
+/// over all spheres instead of a maximum: a straight loop the compiler vectorises.
+AGRIDEM_HOT_CLONES bool anyMarginExceeded(int n, const double* __restrict p, const double* __restrict q,
+                                          const double* __restrict margin, double wallShift) {
+  bool exceeded = false;
   for (int i = 0; i < n; ++i) {
     const double dx = p[3 * i] - q[3 * i], dy = p[3 * i + 1] - q[3 * i + 1], dz = p[3 * i + 2] - q[3 * i + 2];
-    const uint64_t bits = doubleBits(dx * dx + dy * dy + dz * dz);
-    largest = bits > largest ? bits : largest;
+    const double limit = std::min(margin[i], 2.0 * margin[i] - wallShift);
+    exceeded |= (limit < 0.0) | (dx * dx + dy * dy + dz * dz > limit * limit);
   }
-  double result;
-  std::memcpy(&result, &largest, sizeof result);
-  return result;
+  return exceeded;
 }
 
 }  // namespace
 
 bool neighborListsExpired(const WorldState& s) {
-  // A pair stays covered while the two displacements together stay below the skin.
-  const double maxSphere2 = maxSquaredDisplacement(static_cast<int>(s.spherePos.size()), s.spherePos.data()->data(),
-                                                   s.spherePosAtBuild.data()->data());
-  const double maxSphere = std::sqrt(maxSphere2);
-  if (2.0 * maxSphere > s.def.skin) return true;
+  // Sphere i may move by h_i for its pairs (a pair stays covered while d_i + d_j <= h_i + h_j)
+  // and by 2 h_i - d_w for its walls (d_w: the largest wall displacement since the rebuild).
   double maxWall = 0.0;  // largest displacement of a wall point since the rebuild (m)
   for (const WallState& w : s.walls) {
     if (!w.movedSinceBuild) continue;
@@ -235,10 +364,12 @@ bool neighborListsExpired(const WorldState& s) {
     }
     maxWall = std::max(maxWall, std::sqrt(maxVertex2));
   }
-  return maxSphere + maxWall > s.def.skin;
+  return anyMarginExceeded(static_cast<int>(s.spherePos.size()), s.spherePos.data()->data(),
+                           s.spherePosAtBuild.data()->data(), s.sphereMargin.data(), maxWall);
 }
 
 void buildNeighborLists(WorldState& s) {
+  assignMargins(s);
   binSpheres(s);
   buildPairList(s);
   buildWallList(s);

@@ -154,6 +154,11 @@ struct WorldDef {
   Vec3 gravity = Vec3(0.0, 0.0, -9.81);       ///< (unit: m/s^2, world)
   double timeStep = 1e-6;                     ///< dt (unit: s)
   double skin = 1e-3;                         ///< Verlet skin of the neighbour list (unit: m)
+  /// Largest per-sphere skin as a multiple of `skin`: at a rebuild a sphere moving much faster
+  /// than the bulk gets a skin of its own, up to this factor, so that it does not expire the
+  /// lists of everyone every few steps (docs/dem.md, "Neighbour search"). >= 1; 1: one skin
+  /// for all spheres.
+  double maxSkinFactor = 16.0;
   /// Whether the damped normal force may turn attractive (pull) before the spheres separate.
   /// Default true: then the restitution is exactly the input e (Antypov & Elliott 2011),
   /// and this is what EDEM, LIGGGHTS and the peers' benchmarks do. false clips it at 0.

@@ -67,6 +67,8 @@ void checkFields(const WorldDef& def, Problems& problems) {
     problems.add("world", "timeStep", def.timeStep, "must be finite and > 0 s");
   if (!(def.skin >= 0.0) || !std::isfinite(def.skin))
     problems.add("world", "skin", def.skin, "must be finite and >= 0 m");
+  if (!(def.maxSkinFactor >= 1.0) || !std::isfinite(def.maxSkinFactor))
+    problems.add("world", "maxSkinFactor", def.maxSkinFactor, "must be finite and >= 1");
   if (!finite(def.gravity)) problems.add("world", "gravity", vecText(def.gravity), "must be finite");
   if (!(def.expectedImpactSpeed > 0.0) || !std::isfinite(def.expectedImpactSpeed))
     problems.add("world", "expectedImpactSpeed", def.expectedImpactSpeed, "must be finite and > 0 m/s");

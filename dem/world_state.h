@@ -135,6 +135,14 @@ struct WorldState {
   std::vector<int> scratchStart;     ///< rebuild scratch (kept to avoid allocation)
   std::vector<int> scratchOther;
   std::vector<Vec3> scratchShear;
+  /// per sphere: its margin h_i, the distance it may move before the lists expire (m). The
+  /// base margin is skin/2; a sphere much faster than the bulk at the rebuild gets up to
+  /// WorldDef::maxSkinFactor times that (docs/dem.md, "Neighbour search").
+  std::vector<double> sphereMargin;
+  std::vector<uint8_t> sphereWide;   ///< per sphere: 1 if its margin is above the base one
+  std::vector<double> scratchValues; ///< rebuild scratch for quantiles (speeds, coordinates)
+  /// Sphere-sphere pairs (i < j, keys i << 32 | j) with a wide sphere, gathered before the CSR.
+  std::vector<uint64_t> scratchWidePairs;
   /// Sorted keys (i << 32 | j, i < j) of sphere pairs that never interact by contact
   /// (bonded pairs; filled by dem/bonds while the bond is intact).
   std::vector<uint64_t> excludedPairs;
@@ -159,6 +167,10 @@ struct WorldState {
   std::vector<int> cellSpheres;      ///< sphere indices sorted by cell
   std::vector<int> sphereCell;       ///< per sphere: its cell
   double maxRadius = 0.0;
+  /// Bounding box of all sphere centres at the last rebuild (m): the grid itself spans only
+  /// the bulk's robust extent, the spheres outside it are clamped into its boundary cells.
+  Vec3 sphereBoundsLo = Vec3::Zero();
+  Vec3 sphereBoundsHi = Vec3::Zero();
   bool needRebuild = true;
 
   std::vector<WallState> walls;

@@ -1,0 +1,229 @@
+// Tests of the broadphase (dem/neighbor_grid.cpp): the lists with per-sphere margins and the
+// grid bounded by the bulk's extent give the same states as lists rebuilt every step, a fast
+// sphere does not expire everyone's lists every few steps, and a stray neither stretches the
+// grid nor loses its contacts in the boundary cells it is clamped into.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "dem/world_state.h"
+#include "test_worlds.h"
+
+namespace dem {
+namespace {
+
+using test::addRigidWallMaterial;
+using test::addSphereTemplate;
+using test::planeWall;
+using test::singleMaterialDef;
+using test::tiledSquare;
+
+/// n x n x n spheres of radius r at rest, centres `spacing` apart, the lowest corner at `corner`.
+void addLattice(WorldDef& def, int templateIndex, int n, double spacing, const Vec3& corner) {
+  for (int z = 0; z < n; ++z)
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x)
+        def.particles.push_back(ParticleDef{templateIndex, corner + spacing * Vec3(x, y, z), Quat::Identity(),
+                                            Vec3::Zero(), Vec3::Zero()});
+}
+
+/// A pile of spheres and two-sphere clumps falling onto a meshed floor under a descending lid
+/// (a plane that moves, for the wall part of the criterion), a sphere shot through the pile at
+/// 5 m/s, and a stray 20 m below falling at 50 m/s.
+WorldDef pileWithFastSphereAndStray() {
+  WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.4, 0.05);
+  const int wall = addRigidWallMaterial(def, 0.5, 0.4, 0.05);
+  const int sphere = addSphereTemplate(def, 0.002);
+  def.templates.push_back(TemplateDef{"clump", {SphereDef{Vec3(-0.0015, 0, 0), 0.002}, SphereDef{Vec3(0.0015, 0, 0), 0.002}}, 0});
+  const int clump = static_cast<int>(def.templates.size()) - 1;
+  int k = 0;
+  for (int z = 0; z < 4; ++z) {
+    for (int y = 0; y < 5; ++y) {
+      for (int x = 0; x < 5; ++x, ++k) {
+        const Vec3 p(0.0075 * (x - 2), 0.0075 * (y - 2), 0.0025 + 0.0055 * z);
+        // Small deterministic velocities, so that the pile is not a lattice when it lands.
+        const Vec3 v(0.02 * ((k * 7) % 5 - 2), 0.02 * ((k * 3) % 5 - 2), -0.05 * (k % 3));
+        def.particles.push_back(ParticleDef{k % 3 == 0 ? clump : sphere, p, Quat::Identity(), v, Vec3(0, 0, 3.0 * (k % 4))});
+      }
+    }
+  }
+  def.particles.push_back(ParticleDef{sphere, Vec3(-0.04, 0.001, 0.0045), Quat::Identity(), Vec3(5.0, 0, 0), Vec3::Zero()});
+  def.particles.push_back(ParticleDef{sphere, Vec3(0.0, 0.0, -20.0), Quat::Identity(), Vec3(0, 0, -50.0), Vec3::Zero()});
+  def.walls.push_back(tiledSquare("floor", wall, 0.12, 4));
+  def.walls.push_back(planeWall("lid", wall, Vec3(0, 0, 0.0225), Vec3(0, 0, -1)));
+  def.timeStep = 2e-6;
+  def.skin = 2e-4;
+  return def;
+}
+
+void moveLid(World& world, double speed) {
+  const WallId lid = world.findWall("lid");
+  Transform pose;
+  pose.position = Vec3(0, 0, -speed * (world.time() + world.timeStep()));
+  world.setWallState(lid, pose, Vec3(0, 0, -speed), Vec3::Zero());
+}
+
+TEST(NeighborGrid, StrayAndFastSphereGiveTheStatesOfListsRebuiltEveryStep) {
+  const WorldDef def = pileWithFastSphereAndStray();
+  World lists(def), everyStep(def);
+  const int fast = lists.particleCount() - 2;
+  bool sawWideSphere = false, sawLidContact = false;
+  constexpr int kSteps = 4000;
+  for (int step = 1; step <= kSteps; ++step) {
+    moveLid(lists, 0.5);
+    moveLid(everyStep, 0.5);
+    everyStep.stateUnchecked().needRebuild = true;
+    ASSERT_EQ(lists.step(), kStepOk) << lists.statusMessage();
+    ASSERT_EQ(everyStep.step(), kStepOk) << everyStep.statusMessage();
+    const auto& wide = lists.stateUnchecked().sphereWide;
+    sawWideSphere = sawWideSphere || std::any_of(wide.begin(), wide.end(), [](uint8_t w) { return w != 0; });
+    sawLidContact = sawLidContact || lists.wallWrench(lists.findWall("lid")).contactCount > 0;
+    if (step % 100 != 0 && step != kSteps) continue;
+    for (int p = 0; p < lists.particleCount(); ++p) {
+      // Bit for bit: the candidate sets differ, the contacts and their order do not.
+      ASSERT_EQ(lists.positions()[p], everyStep.positions()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.velocities()[p], everyStep.velocities()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.angularVelocities()[p], everyStep.angularVelocities()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.orientations()[p].coeffs(), everyStep.orientations()[p].coeffs()) << "particle " << p;
+    }
+  }
+  EXPECT_TRUE(sawWideSphere);
+  EXPECT_EQ(everyStep.profile().rebuildCount, kSteps);
+  EXPECT_LT(lists.profile().rebuildCount, kSteps / 4);
+  // The fast sphere did run into the pile (else the test would show little), and the lid
+  // reached it.
+  EXPECT_LT(lists.velocities()[fast].x(), 4.0);
+  EXPECT_TRUE(sawLidContact);
+}
+
+/// Rebuilds of 2000 steps of a lattice at rest with one sphere passing far above at 50 m/s.
+int rebuildsWithOneFastSphere(double maxSkinFactor, double* travel) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
+  const int sphere = addSphereTemplate(def, 0.002);
+  addLattice(def, sphere, 8, 0.006, Vec3::Zero());
+  def.particles.push_back(ParticleDef{sphere, Vec3(0, 0, 1.0), Quat::Identity(), Vec3(50.0, 0, 0), Vec3::Zero()});
+  def.gravity = Vec3::Zero();
+  def.timeStep = 1e-6;
+  def.skin = 1e-3;
+  def.maxSkinFactor = maxSkinFactor;
+  World world(def);
+  constexpr int kSteps = 2000;
+  for (int k = 0; k < kSteps; ++k) world.step();
+  *travel = 50.0 * kSteps * def.timeStep;
+  return world.profile().rebuildCount;
+}
+
+TEST(NeighborGrid, AFastSphereDoesNotExpireEveryonesListEveryFewSteps) {
+  double travel = 0.0;
+  const double baseMargin = 0.5e-3, stepTravel = 50.0 * 1e-6;  // skin / 2, v dt (m)
+  // With one skin for all, the fast sphere expires the lists whenever it has moved more than
+  // skin/2 (at most one step more).
+  const int oneSkin = rebuildsWithOneFastSphere(1.0, &travel);
+  EXPECT_GE(oneSkin, static_cast<int>(travel / (baseMargin + stepTravel)));
+  // With a skin of its own (16 times the skin), 16 times fewer: the first build, then one
+  // each time it has moved its own margin.
+  const int ownSkin = rebuildsWithOneFastSphere(16.0, &travel);
+  EXPECT_LE(ownSkin, 2 + static_cast<int>(travel / (16.0 * baseMargin)));
+  EXPECT_GE(ownSkin, static_cast<int>(travel / (16.0 * baseMargin + stepTravel)));
+}
+
+/// The grid after one step of a lattice with a stray `distance` below it.
+struct GridShape {
+  std::array<int, 3> dims{};
+  double cellSize = 0.0;
+  Vec3 origin = Vec3::Zero();
+};
+GridShape gridWithStrayAt(double distance) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
+  const int sphere = addSphereTemplate(def, 0.002);
+  addLattice(def, sphere, 8, 0.006, Vec3::Zero());
+  def.particles.push_back(ParticleDef{sphere, Vec3(0.01, 0.02, -distance), Quat::Identity(), Vec3(0, 0, -50.0), Vec3::Zero()});
+  def.gravity = Vec3::Zero();
+  def.timeStep = 1e-6;
+  def.skin = 1e-3;
+  World world(def);
+  world.step();
+  const WorldState& s = world.stateUnchecked();
+  return {s.gridDims, s.cellSize, s.gridOrigin};
+}
+
+TEST(NeighborGrid, GridSizeDoesNotDependOnAStraysDistance) {
+  const GridShape near = gridWithStrayAt(1.0);
+  // The cells keep the interaction size 2 r + skin: not stretched by the stray.
+  EXPECT_EQ(near.cellSize, 2 * 0.002 + 1e-3);
+  // 1e12 m: the cell coordinate of the stray would not fit an int before clamping.
+  for (double distance : {1e3, 1e6, 1e12}) {
+    const GridShape far = gridWithStrayAt(distance);
+    EXPECT_EQ(far.dims, near.dims) << distance;
+    EXPECT_EQ(far.cellSize, near.cellSize) << distance;
+    EXPECT_EQ(far.origin, near.origin) << distance;
+  }
+}
+
+/// Two spheres approaching each other at 1 m/s and a third falling onto a meshed floor, all
+/// at `offset`; with a lattice of 512 spheres at the origin or without it. Returns the three
+/// final velocities and whether the pair and the floor contact were seen.
+struct StrayOutcome {
+  std::vector<Vec3> velocity;
+  bool sawPairContact = false;
+  bool sawWallContact = false;
+};
+StrayOutcome straysAt(const Vec3& offset, bool withLattice) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
+  const int wall = addRigidWallMaterial(def, 0.5, 0.3);
+  const int sphere = addSphereTemplate(def, 0.002);
+  if (withLattice) addLattice(def, sphere, 8, 0.006, Vec3::Zero());
+  const int first = static_cast<int>(def.particles.size());
+  def.particles.push_back(ParticleDef{sphere, offset + Vec3(-0.00225, 0, 0.01), Quat::Identity(), Vec3(1, 0, 0), Vec3::Zero()});
+  def.particles.push_back(ParticleDef{sphere, offset + Vec3(0.00225, 0, 0.01), Quat::Identity(), Vec3(-1, 0, 0), Vec3::Zero()});
+  def.particles.push_back(ParticleDef{sphere, offset + Vec3(0, 0.01, 0.0025), Quat::Identity(), Vec3(0, 0, -1), Vec3::Zero()});
+  WallDef floor = tiledSquare("floor", wall, 0.05, 2);
+  floor.initialPose.position = offset;
+  def.walls.push_back(floor);
+  def.gravity = Vec3::Zero();
+  def.timeStep = 1e-6;
+  def.skin = 1e-3;
+  World world(def);
+  StrayOutcome out;
+  for (int k = 0; k < 3000; ++k) {
+    EXPECT_EQ(world.step(), kStepOk) << world.statusMessage();
+    out.sawPairContact = out.sawPairContact || world.pairContactCount() > 0;
+    out.sawWallContact = out.sawWallContact || world.wallContactCount() > 0;
+  }
+  for (int p = first; p < first + 3; ++p) out.velocity.push_back(world.velocities()[p]);
+  return out;
+}
+
+TEST(NeighborGrid, StraysClampedIntoBoundaryCellsKeepTheirContacts) {
+  // Alone, the three spheres are the bulk; beside the lattice, 1 km away, they are strays in
+  // the grid's boundary cells. Their collisions must be the same to the bit.
+  const Vec3 far(300.0, -400.0, -1000.0);
+  const StrayOutcome alone = straysAt(far, false);
+  const StrayOutcome strays = straysAt(far, true);
+  EXPECT_TRUE(strays.sawPairContact);
+  EXPECT_TRUE(strays.sawWallContact);
+  // Both bounced (e = 0.5): the velocities turned.
+  EXPECT_LT(strays.velocity[0].x(), 0.0);
+  EXPECT_GT(strays.velocity[2].z(), 0.0);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(strays.velocity[k], alone.velocity[k]) << k;
+}
+
+TEST(NeighborGrid, MaxSkinFactorBelowOneIsRefused) {
+  WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
+  addSphereTemplate(def, 0.002);
+  def.particles.push_back(ParticleDef{});
+  def.maxSkinFactor = 0.5;
+  try {
+    World world(def);
+    FAIL() << "maxSkinFactor 0.5 accepted";
+  } catch (const DefinitionError& e) {
+    const std::string message = e.what();
+    EXPECT_NE(message.find("maxSkinFactor"), std::string::npos) << message;
+    EXPECT_NE(message.find(">= 1"), std::string::npos) << message;
+  }
+}
+
+}  // namespace
+}  // namespace dem
