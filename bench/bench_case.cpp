@@ -2,7 +2,7 @@
 // same input files and with the same material and contact parameters, so that the stepping
 // speed can be compared with LIGGGHTS, LAMMPS and YADE on the same work (docs/performance.md).
 //
-//   agridem_bench_case settle|packed [--steps N] [--inputs DIR] [--checkpoints]
+//   agridem_bench_case settle|packed [--steps N] [--inputs DIR] [--checkpoints] [--stray]
 //
 // Inputs (written by the peers' gen/make_inputs.py, read from DIR, default "."):
 //   settle_atoms.txt / packed_atoms.txt   one sphere a line: x y z radius vx vy vz (SI)
@@ -16,6 +16,10 @@
 // one PROFILE line with World::profile() (seconds per stage, rebuilds) and costs per item.
 // With --checkpoints, a CHECK line every 1000 steps (outside the timed loop) with the same
 // figures the peers' README tabulates, and the peers' values beside them where it has them.
+// With --stray, one more sphere (the first one's radius) starts kStrayDepth below the lowest
+// sphere, falling at kStraySpeed and touching nothing: the neighbour search must neither
+// stretch its grid to it nor rebuild everyone's lists for it (docs/performance.md,
+// "Neighbour search"). The peers' counts then hold for the other spheres only.
 //
 // Counting. The peers count a pair contact when the centre distance is < r_i + r_j
 // (LIGGGHTS/LAMMPS `compute contact/atom`), and a wall contact when a sphere centre is within
@@ -66,6 +70,8 @@ constexpr double kSkin = 1e-3;            // Verlet skin (unit: m)
 constexpr double kGravity = 9.81;         // along -z (unit: m/s^2)
 constexpr int64_t kDefaultSteps = 20000;
 constexpr int64_t kCheckpointInterval = 1000;
+constexpr double kStrayDepth = 0.05;      // below the lowest sphere centre (unit: m)
+constexpr double kStraySpeed = 50.0;      // downwards (unit: m/s)
 
 /// One sphere of the input file.
 struct Atom {
@@ -259,7 +265,7 @@ dem::WorldDef buildWorldDef(const std::vector<Atom>& atoms, const machine::Trian
 
 [[noreturn]] void usage(const char* message) {
   std::fprintf(stderr, "agridem_bench_case: %s\nusage: agridem_bench_case settle|packed [--steps N] "
-                       "[--inputs DIR] [--checkpoints]\n", message);
+                       "[--inputs DIR] [--checkpoints] [--stray]\n", message);
   std::exit(2);
 }
 
@@ -282,6 +288,7 @@ int main(int argc, char** argv) {
   std::optional<int64_t> stepsArg;
   std::string inputs = ".";
   bool checkpoints = false;
+  bool stray = false;
   for (int a = 2; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--steps") && a + 1 < argc) {
       stepsArg = parseSteps(argv[++a], "--steps");
@@ -289,6 +296,8 @@ int main(int argc, char** argv) {
       inputs = argv[++a];
     } else if (!std::strcmp(argv[a], "--checkpoints")) {
       checkpoints = true;
+    } else if (!std::strcmp(argv[a], "--stray")) {
+      stray = true;
     } else {
       usage((std::string("unknown argument ") + argv[a]).c_str());
     }
@@ -310,6 +319,14 @@ int main(int argc, char** argv) {
   try {
     atoms = readAtoms(atomsFile);
     mesh = machine::importMesh(meshFile, machine::MeshImportOptions{});
+    if (stray) {
+      double lowest = atoms.front().position.z();
+      for (const Atom& a : atoms) lowest = std::min(lowest, a.position.z());
+      Atom s = atoms.front();
+      s.position.z() = lowest - kStrayDepth;
+      s.velocity = Vec3(0.0, 0.0, -kStraySpeed);
+      atoms.push_back(s);
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "agridem_bench_case: %s\n", e.what());
     return 1;
