@@ -208,6 +208,9 @@ FIXING_Z = (6.0, 46.0)      # one V block above the blade (1 mm above its upper 
 # Three-point bending: stalk along x, supports and tool along y.
 SUPPORT = dict(radius=10.0, length=60.0)
 TOOL = dict(nose_radius=10.0, height=40.0, width=60.0)
+# Catch floor under the supports: a plate, origin at the centre of its top face. Long and wide
+# enough to catch what falls off the supports and the stalk's ends (internode 120.63 mm).
+FLOOR = dict(length=300.0, width=160.0, thickness=10.0)
 # Side compression: two flat jaws.
 JAW = dict(length=150.0, width=60.0, thickness=10.0)
 
@@ -291,6 +294,11 @@ def make_tool():
     return Mesh().add_prism(poly, "y", -t["width"] / 2, t["width"] / 2)
 
 
+def make_floor():
+    f = FLOOR
+    return Mesh().add_box((-f["length"] / 2, -f["width"] / 2, -f["thickness"]), (f["length"] / 2, f["width"] / 2, 0.0))
+
+
 def make_jaw():
     j = JAW
     return Mesh().add_box((-j["length"] / 2, -j["width"] / 2, 0.0), (j["length"] / 2, j["width"] / 2, j["thickness"]))
@@ -314,6 +322,7 @@ def build_parts():
         "cutting_fixing_unit.stl": make_vblock(+1, *FIXING_Z),
         "bending_support.stl": make_support(),
         "bending_tool.stl": make_tool(),
+        "bending_floor.stl": make_floor(),
         "press_jaw.stl": make_jaw(),
     }
 
