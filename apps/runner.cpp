@@ -709,6 +709,14 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   }
   report.steps = world.stepCount();
   report.simulatedTime = sim->time();
+  if (!options.quiet) {
+    // The DEM core's stage times (dem::World::profile), for docs/performance.md.
+    const dem::StepProfile& dp = world.profile();
+    log << "dem profile: " << dp.stepCount << " steps, " << dp.rebuildCount << " neighbour-list rebuilds; seconds:"
+        << " integrate " << dp.integrate << ", walls " << dp.walls << ", broadphase " << dp.broadphase
+        << ", pair forces " << dp.pairForces << ", bond forces " << dp.bondForces << ", wall forces "
+        << dp.wallForces << "\n";
+  }
   const double wallTime = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
 
   // 5. Summary, curve, XDMF.
