@@ -11,3 +11,5 @@ add_dependencies(apps_cli_test agridem)
 agridem_add_test(apps_new_cutter_test SOURCES new_cutter_test.cpp LIBS agridem_io)
 # The Charpy arm's sweep against the gripper and the fixing unit (a few seconds).
 agridem_add_test(apps_rig_clearance_test SOURCES rig_clearance_test.cpp LIBS agridem_io)
+# The bending rig's catch floor under the supports and clear of the specimen (instant).
+agridem_add_test(apps_bending_floor_test SOURCES bending_floor_test.cpp LIBS agridem_io)
