@@ -24,9 +24,8 @@ namespace {
 /// strays are clamped into the boundary cells whatever their distance.
 constexpr double kExtentQuantile = 0.01;
 constexpr double kExtentMargin = 0.5;
-/// A sphere gets a wider margin when its speed is above this multiple of the bulk's (the
-/// 90th percentile of the sphere speeds): one somewhat faster than the bulk expires the list
-/// about when the bulk does anyway.
+/// The bulk's speed is the 90th percentile of the sphere speeds; a sphere up to twice as fast
+/// keeps the base margin (it expires the lists at about half the bulk's time).
 constexpr double kBulkSpeedQuantile = 0.9;
 constexpr double kWideSpeedRatio = 2.0;
 
@@ -53,9 +52,12 @@ double valueOfRank(std::vector<double>& values, size_t k) {
   return values[k];
 }
 
-/// Per-sphere margins from the speeds at the rebuild: h_i = h0 min(K, v_i / v_bulk) for a
-/// sphere faster than kWideSpeedRatio v_bulk, else h0 = skin / 2 (K = maxSkinFactor). The
-/// speed of a sphere of a clump is bounded by |v| + |w| |c| (c: its centre from the COM).
+/// Per-sphere margins from the speeds at the rebuild. With v_b the bulk's speed, v_max the
+/// largest and K = maxSkinFactor, the target speed is v_t = max(kWideSpeedRatio v_b, v_max / K);
+/// a sphere faster than v_t gets h_i = h0 v_i / v_t (<= K h0), the others h0 = skin / 2. At
+/// their speeds now, every margin then lasts at least h0 / (v_t dt) steps, and no sphere is
+/// widened that would not expire the lists before that anyway. The speed of a sphere of a
+/// clump is bounded by |v| + |w| |c| (c: its centre from the centre of mass).
 void assignMargins(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
   const double baseMargin = 0.5 * s.def.skin;
@@ -65,16 +67,19 @@ void assignMargins(WorldState& s) {
   if (sphereCount == 0 || !(maxFactor > 1.0) || !(baseMargin > 0.0)) return;
   std::vector<double>& speed = s.scratchValues;
   speed.resize(sphereCount);
+  double maxSpeed = 0.0;
   for (int i = 0; i < sphereCount; ++i) {
     const int o = s.owner[i];
     speed[i] = s.velocity[o].norm() + s.angularVelocity[o].norm() * s.sphereLocal[i].norm();
+    maxSpeed = std::max(maxSpeed, speed[i]);
   }
   std::vector<double> sorted(speed);
   const double bulkSpeed = valueOfRank(sorted, static_cast<size_t>(kBulkSpeedQuantile * (sphereCount - 1)));
+  const double targetSpeed = std::max(kWideSpeedRatio * bulkSpeed, maxSpeed / maxFactor);
+  if (!(targetSpeed > 0.0)) return;  // all at rest
   for (int i = 0; i < sphereCount; ++i) {
-    if (!(speed[i] > kWideSpeedRatio * bulkSpeed)) continue;  // also false for a NaN speed
-    const double factor = speed[i] >= maxFactor * bulkSpeed ? maxFactor : speed[i] / bulkSpeed;
-    s.sphereMargin[i] = baseMargin * factor;
+    if (!(speed[i] > targetSpeed)) continue;
+    s.sphereMargin[i] = baseMargin * std::min(maxFactor, speed[i] / targetSpeed);
     s.sphereWide[i] = 1;
   }
 }

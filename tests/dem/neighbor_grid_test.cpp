@@ -111,6 +111,10 @@ int rebuildsWithOneFastSphere(double maxSkinFactor, double* travel) {
   World world(def);
   constexpr int kSteps = 2000;
   for (int k = 0; k < kSteps; ++k) world.step();
+  // Only the fast sphere gets a margin of its own: the lattice at rest keeps the base one.
+  const auto& wide = world.stateUnchecked().sphereWide;
+  EXPECT_EQ(std::count(wide.begin(), wide.end(), 1), maxSkinFactor > 1.0 ? 1 : 0);
+  EXPECT_EQ(wide.back(), maxSkinFactor > 1.0 ? 1 : 0);
   *travel = 50.0 * kSteps * def.timeStep;
   return world.profile().rebuildCount;
 }
