@@ -3,6 +3,7 @@
 // speed can be compared with LIGGGHTS, LAMMPS and YADE on the same work (docs/performance.md).
 //
 //   agridem_bench_case settle|packed [--steps N] [--inputs DIR] [--checkpoints] [--stray]
+//                      [--stray-depth METRES]
 //
 // Inputs (written by the peers' gen/make_inputs.py, read from DIR, default "."):
 //   settle_atoms.txt / packed_atoms.txt   one sphere a line: x y z radius vx vy vz (SI)
@@ -16,10 +17,11 @@
 // one PROFILE line with World::profile() (seconds per stage, rebuilds) and costs per item.
 // With --checkpoints, a CHECK line every 1000 steps (outside the timed loop) with the same
 // figures the peers' README tabulates, and the peers' values beside them where it has them.
-// With --stray, one more sphere (the first one's radius) starts kStrayDepth below the lowest
-// sphere, falling at kStraySpeed and touching nothing: the neighbour search must neither
-// stretch its grid to it nor rebuild everyone's lists for it (docs/performance.md,
-// "Neighbour search"). The peers' counts then hold for the other spheres only.
+// With --stray, one more sphere (the first one's radius) starts --stray-depth (default
+// kStrayDepth) below the lowest sphere, falling at kStraySpeed and touching nothing: the
+// neighbour search must neither stretch its grid to it nor rebuild everyone's lists for it
+// (docs/performance.md, "Neighbour search"). The peers' counts then hold for the other
+// spheres only.
 //
 // Counting. The peers count a pair contact when the centre distance is < r_i + r_j
 // (LIGGGHTS/LAMMPS `compute contact/atom`), and a wall contact when a sphere centre is within
@@ -70,7 +72,7 @@ constexpr double kSkin = 1e-3;            // Verlet skin (unit: m)
 constexpr double kGravity = 9.81;         // along -z (unit: m/s^2)
 constexpr int64_t kDefaultSteps = 20000;
 constexpr int64_t kCheckpointInterval = 1000;
-constexpr double kStrayDepth = 0.05;      // below the lowest sphere centre (unit: m)
+constexpr double kStrayDepth = 10.0;      // below the lowest sphere centre (unit: m)
 constexpr double kStraySpeed = 50.0;      // downwards (unit: m/s)
 
 /// One sphere of the input file.
@@ -265,7 +267,7 @@ dem::WorldDef buildWorldDef(const std::vector<Atom>& atoms, const machine::Trian
 
 [[noreturn]] void usage(const char* message) {
   std::fprintf(stderr, "agridem_bench_case: %s\nusage: agridem_bench_case settle|packed [--steps N] "
-                       "[--inputs DIR] [--checkpoints] [--stray]\n", message);
+                       "[--inputs DIR] [--checkpoints] [--stray] [--stray-depth METRES]\n", message);
   std::exit(2);
 }
 
@@ -289,6 +291,7 @@ int main(int argc, char** argv) {
   std::string inputs = ".";
   bool checkpoints = false;
   bool stray = false;
+  double strayDepth = kStrayDepth;
   for (int a = 2; a < argc; ++a) {
     if (!std::strcmp(argv[a], "--steps") && a + 1 < argc) {
       stepsArg = parseSteps(argv[++a], "--steps");
@@ -297,6 +300,13 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[a], "--checkpoints")) {
       checkpoints = true;
     } else if (!std::strcmp(argv[a], "--stray")) {
+      stray = true;
+    } else if (!std::strcmp(argv[a], "--stray-depth") && a + 1 < argc) {
+      char* end = nullptr;
+      strayDepth = std::strtod(argv[++a], &end);
+      if (end == argv[a] || *end != '\0' || !(strayDepth >= 0.0) || !std::isfinite(strayDepth)) {
+        usage((std::string("--stray-depth ") + argv[a] + ": must be a finite number >= 0 (metres)").c_str());
+      }
       stray = true;
     } else {
       usage((std::string("unknown argument ") + argv[a]).c_str());
@@ -323,7 +333,7 @@ int main(int argc, char** argv) {
       double lowest = atoms.front().position.z();
       for (const Atom& a : atoms) lowest = std::min(lowest, a.position.z());
       Atom s = atoms.front();
-      s.position.z() = lowest - kStrayDepth;
+      s.position.z() = lowest - strayDepth;
       s.velocity = Vec3(0.0, 0.0, -kStraySpeed);
       atoms.push_back(s);
     }
