@@ -271,13 +271,16 @@ void buildPairList(WorldState& s) {
   }
 }
 
-// Sphere-wall candidates: every (sphere, triangle) within r_i + 2 h_i, gathered per triangle
-// through the cells its inflated bounding box covers (clamped like the centres), then sorted
-// by sphere (CSR). A triangle whose inflated box misses the spheres' bounding box has none.
+// Sphere-wall candidates: every (sphere, triangle) within r_i + 2 h_i, gathered per triangle:
+// spheres of base margin through the cells its bounding box inflated by r_max + skin covers
+// (clamped like the centres), wide spheres by a test of their centre against the box inflated
+// by their own reach; then sorted by sphere (CSR). A triangle whose inflated box misses the
+// spheres' bounding box has no candidate among the spheres of base margin.
 void buildWallList(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
-  double maxMargin = 0.0;
-  for (int i = 0; i < sphereCount; ++i) maxMargin = std::max(maxMargin, s.sphereMargin[i]);
+  std::vector<int> wideSpheres;
+  for (int i = 0; i < sphereCount; ++i)
+    if (s.sphereWide[i]) wideSpheres.push_back(i);
   struct Candidate { int sphere, wall, triangle; };
   std::vector<Candidate> found;
   for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
@@ -289,11 +292,13 @@ void buildWallList(WorldState& s) {
       }
       continue;
     }
-    const double inflate = s.maxRadius + 2.0 * maxMargin;
+    const double inflate = s.maxRadius + s.def.skin;  // r + 2 h0 of any sphere of base margin
     for (int t = 0; t < static_cast<int>(wall.triangles.size()); ++t) {
       const auto& tri = wall.triangles[t];
-      const Vec3 lo = wall.vertices[tri[0]].cwiseMin(wall.vertices[tri[1]]).cwiseMin(wall.vertices[tri[2]]) - Vec3::Constant(inflate);
-      const Vec3 hi = wall.vertices[tri[0]].cwiseMax(wall.vertices[tri[1]]).cwiseMax(wall.vertices[tri[2]]) + Vec3::Constant(inflate);
+      const Vec3 triLo = wall.vertices[tri[0]].cwiseMin(wall.vertices[tri[1]]).cwiseMin(wall.vertices[tri[2]]);
+      const Vec3 triHi = wall.vertices[tri[0]].cwiseMax(wall.vertices[tri[1]]).cwiseMax(wall.vertices[tri[2]]);
+      const Vec3 lo = triLo - Vec3::Constant(inflate);
+      const Vec3 hi = triHi + Vec3::Constant(inflate);
       std::array<int, 3> c0{}, c1{};
       bool outside = false;
       for (int a = 0; a < 3; ++a) {
@@ -301,21 +306,27 @@ void buildWallList(WorldState& s) {
         c0[a] = cellCoord(s, lo[a], a);
         c1[a] = cellCoord(s, hi[a], a);
       }
-      if (outside) continue;
-      for (int z = c0[2]; z <= c1[2]; ++z) {
+      Vec3 closest;
+      for (int z = c0[2]; z <= c1[2] && !outside; ++z) {
         for (int y = c0[1]; y <= c1[1]; ++y) {
           for (int x = c0[0]; x <= c1[0]; ++x) {
             const int cell = cellIndex(s, x, y, z);
             for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
               const int i = s.cellSpheres[k];
+              if (s.sphereWide[i]) continue;
               const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
-              Vec3 closest;
               if (wallFeatureDistanceSquared(wall, t, s.spherePos[i], &closest) < reach * reach) {
                 found.push_back({i, w, t});
               }
             }
           }
         }
+      }
+      for (const int i : wideSpheres) {
+        const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
+        const Vec3& p = s.spherePos[i];
+        if ((p.array() < triLo.array() - reach).any() || (p.array() > triHi.array() + reach).any()) continue;
+        if (wallFeatureDistanceSquared(wall, t, p, &closest) < reach * reach) found.push_back({i, w, t});
       }
     }
   }
