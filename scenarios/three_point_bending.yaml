@@ -38,7 +38,7 @@ parts:
     # ever). Its top is 80 mm below the stalk's axis: 47.6 mm under the supports' lowest point,
     # and 17.6 mm under the stalk's lowest line when the tool has gone its 50 mm (the top line
     # at 12.9 - 50 = -37.1 mm, the diameter 24.8 mm below it): it touches neither.
-    mesh: ../meshes/bending_floor.stl       # plate 300 x 160 x 10 mm, origin at its top face
+    mesh: ../meshes/bending_floor.stl       # plate 500 x 400 x 10 mm, origin at its top face
     unit: mm
     material: steel
     position: [0, 0, -80 mm]

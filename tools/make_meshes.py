@@ -209,8 +209,10 @@ FIXING_Z = (6.0, 46.0)      # one V block above the blade (1 mm above its upper 
 SUPPORT = dict(radius=10.0, length=60.0)
 TOOL = dict(nose_radius=10.0, height=40.0, width=60.0)
 # Catch floor under the supports: a plate, origin at the centre of its top face. Long and wide
-# enough to catch what falls off the supports and the stalk's ends (internode 120.63 mm).
-FLOOR = dict(length=300.0, width=160.0, thickness=10.0)
+# enough to catch what falls off the supports and the stalk's ends (internode 120.63 mm), and
+# the pieces that snap away sideways at a few m/s (a 300 x 160 mm plate lost 3 of them in a
+# x10 bending run).
+FLOOR = dict(length=500.0, width=400.0, thickness=10.0)
 # Side compression: two flat jaws.
 JAW = dict(length=150.0, width=60.0, thickness=10.0)
 
