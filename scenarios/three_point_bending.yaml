@@ -34,11 +34,13 @@ parts:
     motion: kinematic
     velocity: [0, 0, -200 mm/min]            # the study's rate, times solver.loading_speedup
   catch_floor:
-    # Catches what falls off the supports (broken-off particles would otherwise fall for
-    # ever). Its top is 80 mm below the stalk's axis: 47.6 mm under the supports' lowest point,
-    # and 17.6 mm under the stalk's lowest line when the tool has gone its 50 mm (the top line
-    # at 12.9 - 50 = -37.1 mm, the diameter 24.8 mm below it): it touches neither.
-    mesh: ../meshes/bending_floor.stl       # plate 500 x 400 x 10 mm, origin at its top face
+    # A tray that catches what falls off the supports (broken-off particles would otherwise
+    # fall for ever). The plate's top is 80 mm below the stalk's axis: 47.6 mm under the
+    # supports' lowest point, and 17.6 mm under the stalk's lowest line when the tool has gone
+    # its 50 mm (the top line at 12.9 - 50 = -37.1 mm, the diameter 24.8 mm below it): it
+    # touches neither. Its 100 mm rim, at x = +-240 mm and y = +-190 mm, stops the pieces that
+    # snap away sideways.
+    mesh: ../meshes/bending_floor.stl       # plate 500 x 400 x 10 mm with a rim, origin at the plate's top
     unit: mm
     material: steel
     position: [0, 0, -80 mm]

@@ -208,11 +208,11 @@ FIXING_Z = (6.0, 46.0)      # one V block above the blade (1 mm above its upper 
 # Three-point bending: stalk along x, supports and tool along y.
 SUPPORT = dict(radius=10.0, length=60.0)
 TOOL = dict(nose_radius=10.0, height=40.0, width=60.0)
-# Catch floor under the supports: a plate, origin at the centre of its top face. Long and wide
-# enough to catch what falls off the supports and the stalk's ends (internode 120.63 mm), and
-# the pieces that snap away sideways at a few m/s (a 300 x 160 mm plate lost 3 of them in a
-# x10 bending run).
-FLOOR = dict(length=500.0, width=400.0, thickness=10.0)
+# Catch tray under the supports: a plate with a rim, origin at the centre of the plate's top
+# face. Long and wide enough to catch what falls off the supports and the stalk's ends
+# (internode 120.63 mm); the rim stops the pieces that snap away sideways at a few m/s (a flat
+# 500 x 400 mm plate let 2 of them fly past its edges in a x10 bending run).
+FLOOR = dict(length=500.0, width=400.0, thickness=10.0, rim_height=100.0, rim_thickness=10.0)
 # Side compression: two flat jaws.
 JAW = dict(length=150.0, width=60.0, thickness=10.0)
 
@@ -297,8 +297,16 @@ def make_tool():
 
 
 def make_floor():
+    """Plate z -thickness .. 0 and four rim walls on it, up to rim_height: five boxes that touch
+    and do not overlap."""
     f = FLOOR
-    return Mesh().add_box((-f["length"] / 2, -f["width"] / 2, -f["thickness"]), (f["length"] / 2, f["width"] / 2, 0.0))
+    hx, hy, w, h = f["length"] / 2, f["width"] / 2, f["rim_thickness"], f["rim_height"]
+    m = Mesh().add_box((-hx, -hy, -f["thickness"]), (hx, hy, 0.0))
+    m.add_box((-hx, -hy, 0.0), (-hx + w, hy, h))
+    m.add_box((hx - w, -hy, 0.0), (hx, hy, h))
+    m.add_box((-hx + w, -hy, 0.0), (hx - w, -hy + w, h))
+    m.add_box((-hx + w, hy - w, 0.0), (hx - w, hy, h))
+    return m
 
 
 def make_jaw():
