@@ -10,7 +10,6 @@
 // lists, both sorted by (i, j).
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 
 #include "dem/world_state.h"
 
