@@ -30,8 +30,8 @@ void addLattice(WorldDef& def, int templateIndex, int n, double spacing, const V
 }
 
 /// A pile of spheres and two-sphere clumps falling onto a meshed floor under a descending lid
-/// (a plane that moves, for the wall part of the criterion), a sphere shot through the pile at
-/// 5 m/s, and a stray 20 m below falling at 50 m/s.
+/// (a plane that moves, for the wall part of the criterion), a sphere shot along the floor (50 µm
+/// above it) into the pile at 5 m/s, and a stray 20 m below falling at 50 m/s.
 WorldDef pileWithFastSphereAndStray() {
   WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.4, 0.05);
   const int wall = addRigidWallMaterial(def, 0.5, 0.4, 0.05);
@@ -49,7 +49,7 @@ WorldDef pileWithFastSphereAndStray() {
       }
     }
   }
-  def.particles.push_back(ParticleDef{sphere, Vec3(-0.04, 0.001, 0.0045), Quat::Identity(), Vec3(5.0, 0, 0), Vec3::Zero()});
+  def.particles.push_back(ParticleDef{sphere, Vec3(-0.04, 0.001, 0.00205), Quat::Identity(), Vec3(5.0, 0, 0), Vec3::Zero()});
   def.particles.push_back(ParticleDef{sphere, Vec3(0.0, 0.0, -20.0), Quat::Identity(), Vec3(0, 0, -50.0), Vec3::Zero()});
   def.walls.push_back(tiledSquare("floor", wall, 0.12, 4));
   def.walls.push_back(planeWall("lid", wall, Vec3(0, 0, 0.0225), Vec3(0, 0, -1)));
@@ -65,11 +65,41 @@ void moveLid(World& world, double speed) {
   world.setWallState(lid, pose, Vec3(0, 0, -speed), Vec3::Zero());
 }
 
+/// The lists just built hold every sphere pair within r_i + r_j + h_i + h_j (not of one particle,
+/// not bonded) and every (sphere, triangle or plane) within r_i + 2 h_i: checked by brute force.
+void expectListsComplete(const WorldState& s, int step) {
+  const int n = static_cast<int>(s.spherePos.size());
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      if (s.owner[i] == s.owner[j]) continue;
+      const double reach = s.radius[i] + s.radius[j] + s.sphereMargin[i] + s.sphereMargin[j];
+      if ((s.spherePos[j] - s.spherePos[i]).squaredNorm() >= reach * reach) continue;
+      const auto begin = s.pairOther.begin() + s.pairStart[i], end = s.pairOther.begin() + s.pairStart[i + 1];
+      EXPECT_TRUE(std::binary_search(begin, end, j)) << "pair " << i << " " << j << " missing at step " << step;
+    }
+    for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
+      const WallState& wall = s.walls[w];
+      const int triangles = wall.isPlane ? 1 : static_cast<int>(wall.triangles.size());
+      for (int t = 0; t < triangles; ++t) {
+        const int tri = wall.isPlane ? -1 : t;
+        const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
+        Vec3 closest;
+        if (wallFeatureDistanceSquared(wall, tri, s.spherePos[i], &closest) >= reach * reach) continue;
+        bool listed = false;
+        for (int k = s.wallCandStart[i]; k < s.wallCandStart[i + 1]; ++k)
+          listed = listed || (s.wallCandWall[k] == w && s.wallCandTri[k] == tri);
+        EXPECT_TRUE(listed) << "sphere " << i << " wall " << w << " triangle " << tri << " missing at step " << step;
+      }
+    }
+  }
+}
+
 TEST(NeighborGrid, StrayAndFastSphereGiveTheStatesOfListsRebuiltEveryStep) {
   const WorldDef def = pileWithFastSphereAndStray();
   World lists(def), everyStep(def);
   const int fast = lists.particleCount() - 2;
   bool sawWideSphere = false, sawLidContact = false;
+  int rebuildsSeen = 0;
   constexpr int kSteps = 4000;
   for (int step = 1; step <= kSteps; ++step) {
     moveLid(lists, 0.5);
@@ -77,6 +107,11 @@ TEST(NeighborGrid, StrayAndFastSphereGiveTheStatesOfListsRebuiltEveryStep) {
     everyStep.stateUnchecked().needRebuild = true;
     ASSERT_EQ(lists.step(), kStepOk) << lists.statusMessage();
     ASSERT_EQ(everyStep.step(), kStepOk) << everyStep.statusMessage();
+    const int rebuilds = lists.profile().rebuildCount;
+    if (rebuilds != rebuildsSeen) {
+      rebuildsSeen = rebuilds;
+      expectListsComplete(lists.stateUnchecked(), step);
+    }
     const auto& wide = lists.stateUnchecked().sphereWide;
     sawWideSphere = sawWideSphere || std::any_of(wide.begin(), wide.end(), [](uint8_t w) { return w != 0; });
     sawLidContact = sawLidContact || lists.wallWrench(lists.findWall("lid")).contactCount > 0;
