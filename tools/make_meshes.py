@@ -297,15 +297,16 @@ def make_tool():
 
 
 def make_floor():
-    """Plate z -thickness .. 0 and four rim walls on it, up to rim_height: five boxes that touch
-    and do not overlap."""
+    """Plate z -thickness .. 0 and four rim walls on it, up to rim_height: five closed boxes
+    0.1 mm apart (no shared edges, so every edge has exactly two triangles; no sphere fits
+    through a 0.1 mm slit)."""
     f = FLOOR
-    hx, hy, w, h = f["length"] / 2, f["width"] / 2, f["rim_thickness"], f["rim_height"]
+    hx, hy, w, h, gap = f["length"] / 2, f["width"] / 2, f["rim_thickness"], f["rim_height"], 0.1
     m = Mesh().add_box((-hx, -hy, -f["thickness"]), (hx, hy, 0.0))
-    m.add_box((-hx, -hy, 0.0), (-hx + w, hy, h))
-    m.add_box((hx - w, -hy, 0.0), (hx, hy, h))
-    m.add_box((-hx + w, -hy, 0.0), (hx - w, -hy + w, h))
-    m.add_box((-hx + w, hy - w, 0.0), (hx - w, hy, h))
+    m.add_box((-hx, -hy, gap), (-hx + w, hy, h))
+    m.add_box((hx - w, -hy, gap), (hx, hy, h))
+    m.add_box((-hx + w + gap, -hy, gap), (hx - w - gap, -hy + w, h))
+    m.add_box((-hx + w + gap, hy - w, gap), (hx - w - gap, hy, h))
     return m
 
 
