@@ -208,6 +208,11 @@ FIXING_Z = (6.0, 46.0)      # one V block above the blade (1 mm above its upper 
 # Three-point bending: stalk along x, supports and tool along y.
 SUPPORT = dict(radius=10.0, length=60.0)
 TOOL = dict(nose_radius=10.0, height=40.0, width=60.0)
+# Catch tray under the supports: a plate with a rim, origin at the centre of the plate's top
+# face. Long and wide enough to catch what falls off the supports and the stalk's ends
+# (internode 120.63 mm); the rim stops the pieces that snap away sideways at a few m/s (a flat
+# 500 x 400 mm plate let 2 of them fly past its edges in a x10 bending run).
+FLOOR = dict(length=500.0, width=400.0, thickness=10.0, rim_height=100.0, rim_thickness=10.0)
 # Side compression: two flat jaws.
 JAW = dict(length=150.0, width=60.0, thickness=10.0)
 
@@ -291,6 +296,20 @@ def make_tool():
     return Mesh().add_prism(poly, "y", -t["width"] / 2, t["width"] / 2)
 
 
+def make_floor():
+    """Plate z -thickness .. 0 and four rim walls on it, up to rim_height: five closed boxes
+    0.1 mm apart (no shared edges, so every edge has exactly two triangles; no sphere fits
+    through a 0.1 mm slit)."""
+    f = FLOOR
+    hx, hy, w, h, gap = f["length"] / 2, f["width"] / 2, f["rim_thickness"], f["rim_height"], 0.1
+    m = Mesh().add_box((-hx, -hy, -f["thickness"]), (hx, hy, 0.0))
+    m.add_box((-hx, -hy, gap), (-hx + w, hy, h))
+    m.add_box((hx - w, -hy, gap), (hx, hy, h))
+    m.add_box((-hx + w + gap, -hy, gap), (hx - w - gap, -hy + w, h))
+    m.add_box((-hx + w + gap, hy - w, gap), (hx - w - gap, hy, h))
+    return m
+
+
 def make_jaw():
     j = JAW
     return Mesh().add_box((-j["length"] / 2, -j["width"] / 2, 0.0), (j["length"] / 2, j["width"] / 2, j["thickness"]))
@@ -314,6 +333,7 @@ def build_parts():
         "cutting_fixing_unit.stl": make_vblock(+1, *FIXING_Z),
         "bending_support.stl": make_support(),
         "bending_tool.stl": make_tool(),
+        "bending_floor.stl": make_floor(),
         "press_jaw.stl": make_jaw(),
     }
 

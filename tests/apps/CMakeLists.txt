@@ -27,3 +27,5 @@ if(AGRIDEM_MPIEXEC)
   target_compile_definitions(apps_study_cli_test PRIVATE AGRIDEM_MPIEXEC="${AGRIDEM_MPIEXEC}")
 endif()
 add_dependencies(apps_study_cli_test agridem)
+# The bending rig's catch floor under the supports and clear of the specimen (instant).
+agridem_add_test(apps_bending_floor_test SOURCES bending_floor_test.cpp LIBS agridem_io)
