@@ -181,6 +181,7 @@ void singleSpherePairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t
   const double* radius = s.radius.data();
   const int* pairStart = s.pairStart.data();
   const int* pairOther = s.pairOther.data();
+  const uint8_t* pairBonded = s.pairBonded.data();
   Vec3* pairShear = s.pairShear.data();
   ContactBatch batch;
   for (int i = rowBegin; i < rowEnd; ++i) {
@@ -190,6 +191,10 @@ void singleSpherePairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t
     const double ri = radius[i];
     const int materialRow = s.sphereMaterial[i] * s.materialCount;
     for (int k = pairStart[i]; k < kEnd; ++k) {
+      if (pairBonded[k]) {  // held by a bond: no contact
+        if constexpr (Deferred) s.pairTouching[k] = 0;
+        continue;
+      }
       const int j = pairOther[k];
       const double touch = ri + radius[j];
       const double dist2 = (spherePos[j] - pi).squaredNorm();
@@ -229,6 +234,10 @@ void generalPairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
     const double ri = s.radius[i];
     const int oi = s.owner[i];
     for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
+      if (s.pairBonded[k]) {  // held by a bond: no contact
+        if constexpr (Deferred) s.pairTouching[k] = 0;
+        continue;
+      }
       const int j = s.pairOther[k];
       const Vec3 d = s.spherePos[j] - pi;
       const double rj = s.radius[j];

@@ -177,7 +177,6 @@ void gatherWidePairs(WorldState& s, double maxMargin) {
             const double reach = rw + s.radius[j] + hw + s.sphereMargin[j];
             if ((s.spherePos[j] - pw).squaredNorm() >= reach * reach) continue;
             const int i = std::min(w, j), jj = std::max(w, j);
-            if (isExcluded(s, i, jj)) continue;
             pairs.push_back(pairKeyOf(i, jj));
           }
         }
@@ -225,7 +224,6 @@ void buildPairList(WorldState& s) {
               if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
               const double reach = ri + s.radius[j] + skin;
               if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
-              if (isExcluded(s, i, j)) continue;
               newOther.push_back(j);
             }
           }
@@ -258,14 +256,18 @@ void buildPairList(WorldState& s) {
   s.pairShear.swap(newShear);
 
   // Effective radius and mass of each candidate, once per rebuild (two divisions fewer per
-  // contact and step).
+  // contact and step). Bonded pairs are listed like any other (by distance) and marked: the
+  // pair stage skips them, and a bond that breaks unmarks its pairs instead of forcing a
+  // rebuild (a bonded pair that is not listed is out of reach, like any pair not listed).
   s.pairEffRadius.resize(s.pairOther.size());
   s.pairEffMass.resize(s.pairOther.size());
+  s.pairBonded.assign(s.pairOther.size(), 0);
   for (int i = 0; i < sphereCount; ++i) {
     for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
       const int j = s.pairOther[k];
       s.pairEffRadius[k] = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
       s.pairEffMass[k] = 1.0 / (s.invMass[s.owner[i]] + s.invMass[s.owner[j]]);
+      s.pairBonded[k] = isExcluded(s, i, j) ? 1 : 0;
     }
   }
 }

@@ -197,6 +197,9 @@ struct WorldState {
   std::vector<double> scratchValues; ///< rebuild scratch for quantiles (speeds, coordinates)
   /// Sphere-sphere pairs (i < j, keys i << 32 | j) with a wide sphere, gathered before the CSR.
   std::vector<uint64_t> scratchWidePairs;
+  /// per candidate pair: 1 while the pair is in excludedPairs (a bond holds it; the pair stage
+  /// skips it); a break clears it (unmarkBondedPair), so that it needs no rebuild
+  std::vector<uint8_t> pairBonded;
   /// Sorted keys (i << 32 | j, i < j) of sphere pairs that never interact by contact
   /// (bonded pairs; filled by dem/bonds while the bond is intact).
   std::vector<uint64_t> excludedPairs;
