@@ -11,6 +11,9 @@ add_library(agridem_io
   scenario_yaml.cpp
   output_h5.cpp
   output_files.cpp
+  output_folder.cpp
+  state_watch.cpp
+  run_values.cpp
   run_profile.cpp
   runner.cpp
   mesh_report.cpp

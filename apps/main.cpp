@@ -1,5 +1,5 @@
 // agridem: the command-line program (docs/cli.md).
-//   agridem run SCENARIO [-o DIR] [--threads N] [--speedup X | --real-rate] [--steps N]
+//   agridem run SCENARIO [-o DIR [--overwrite]] [--threads N] [--speedup X | --real-rate] [--steps N]
 //               [--duration T] [--flush-interval S] [--profile] [-q]
 //   agridem check SCENARIO
 //   agridem mesh FILE [--unit mm] [--density 7850]
@@ -15,6 +15,7 @@
 #include <CLI/CLI.hpp>
 
 #include "apps/mesh_report.h"
+#include "apps/output_folder.h"
 #include "apps/output_h5.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
@@ -26,9 +27,12 @@ namespace {
 std::atomic<bool> g_stopRequested{false};
 
 extern "C" void onStopSignal(int) {
-  g_stopRequested.store(true);
-  // A second Ctrl-C ends the program at once.
-  std::signal(SIGINT, SIG_DFL);
+  // A second Ctrl-C (or SIGTERM) ends the program at once, but removes the temporary files
+  // first (unlink and _exit are async-signal-safe): the folder keeps only whole files.
+  if (g_stopRequested.exchange(true)) {
+    app::removeTemporaryFilesNow();
+    _exit(app::kExitInterrupted);
+  }
 }
 
 void printProblems(const app::ScenarioError& e) {
@@ -47,14 +51,16 @@ int main(int argc, char** argv) {
   int threads = 0;  // 0: every core of the machine
   double density = 7850.0;
   std::optional<double> speedup;
-  bool realRate = false, quiet = false, profile = false;
+  bool realRate = false, quiet = false, profile = false, overwrite = false;
   double flushInterval = app::kDefaultFlushInterval;
   std::optional<long long> maxSteps;
   std::optional<double> duration;
 
   CLI::App* run = cli.add_subcommand("run", "run a scenario and write its output folder");
   run->add_option("scenario", scenarioPath, "scenario file (YAML)")->required();
-  run->add_option("-o,--output", outputDir, "output folder (default: results/<scenario name>)");
+  auto* outputOpt = run->add_option("-o,--output", outputDir,
+                                    "output folder (default: a new one, results/<scenario name>[-N])");
+  run->add_flag("--overwrite", overwrite, "replace the result in the -o folder (refused without it)")->needs(outputOpt);
   run->add_option("--threads", threads, "threads of the DEM step (default: all cores; results are the same for any number)")->check(CLI::Range(1, 256));
   auto* speedupOpt = run->add_option("--speedup", speedup, "loading speed-up factor (overrides solver.loading_speedup)")
                          ->check(CLI::Range(1.0, 1e6));
@@ -109,6 +115,7 @@ int main(int argc, char** argv) {
       const app::ScenarioDef def = app::loadScenario(scenarioPath);
       app::RunOptions opt;
       opt.outputDir = outputDir;
+      opt.overwrite = overwrite;
       opt.threads = threads;
       if (realRate) opt.loadingSpeedup = 1.0;
       else if (speedup) opt.loadingSpeedup = speedup;
@@ -123,7 +130,15 @@ int main(int argc, char** argv) {
       std::signal(SIGTERM, onStopSignal);
       const app::RunReport r = app::runScenario(def, opt);
       std::cerr << r.message << "\n";
-      if (!r.resultFile.empty()) std::cerr << "output: " << r.outputDir << "\n";
+      if (!r.outputDir.empty()) std::cerr << "output: " << r.outputDir << "\n";
+      if (r.exitCode == app::kExitOutput) {
+        // After a failed write (a full disk) HDF5 1.10 cannot close the file, and its own
+        // clean-up at exit then crashes on it: everything is written or reported, so leave
+        // without the library's exit handlers.
+        std::cout.flush();
+        std::cerr.flush();
+        _exit(r.exitCode);
+      }
       return r.exitCode;
     }
   } catch (const app::ScenarioError& e) {

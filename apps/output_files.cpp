@@ -1,31 +1,50 @@
 // summary.json, curve CSV, XDMF index.
 #include "apps/output_files.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
+#include "apps/output_folder.h"
 #include "apps/output_h5.h"
 
 namespace app {
 namespace {
 
-// Writes `text` to path + ".tmp" and renames it over `path`.
+// Writes `text` to path + ".tmp" and renames it over `path`; on any error the temporary file
+// is removed and the message gives the system's reason (errno text).
 void writeAtomically(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw OutputError(path + ": cannot create the file");
-    out << text;
-    out.flush();
-    if (!out) throw OutputError(path + ": cannot write the file");
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw OutputError(path + ": cannot create the file: " + errnoText(errno));
+  registerTemporaryFile(tmp);
+  auto fail = [&](const std::string& what, int err) {
+    ::unlink(tmp.c_str());
+    unregisterTemporaryFile(tmp);
+    throw OutputError(path + ": " + what + ": " + errnoText(err));
+  };
+  size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      const int err = n < 0 ? errno : EIO;
+      ::close(fd);
+      fail("cannot write the file", err);
+    }
+    done += static_cast<size_t>(n);
   }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw OutputError(path + ": cannot rename the temporary file: " + ec.message());
+  // close() reports errors of delayed writes (NFS, quotas).
+  if (::close(fd) != 0) fail("cannot write the file", errno);
+  if (::rename(tmp.c_str(), path.c_str()) != 0) fail("cannot rename the temporary file into place", errno);
+  unregisterTemporaryFile(tmp);
 }
 
 std::string number(double v) {

@@ -5,12 +5,16 @@
 // chunk indices) in its cache, so the file on disk keeps the state of the last flush.
 #include "apps/output_h5.h"
 
+#include <cstdio>
+#include <cstdlib>
 #include <chrono>
 #include <cmath>
 #include <limits>
 #include <sstream>
 
 #include <H5Cpp.h>
+
+#include "apps/output_folder.h"
 
 namespace app {
 namespace {
@@ -21,13 +25,30 @@ double secondsSince(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-// Turns HDF5's exceptions into OutputError with the file name.
+// The system's reason for the innermost failure on HDF5's error stack: its file driver writes
+// "errno = N" into the message of a failed read, write, truncate or open.
+herr_t findErrno(unsigned, const H5E_error2_t* e, void* data) {
+  auto* reason = static_cast<std::string*>(data);
+  if (e->desc == nullptr || !reason->empty()) return 0;
+  const std::string d = e->desc;
+  const size_t p = d.find("errno = ");
+  if (p != std::string::npos) {
+    const int n = std::atoi(d.c_str() + p + 8);
+    if (n > 0) *reason = errnoText(n);
+  }
+  return 0;
+}
+
+// Turns HDF5's exceptions into OutputError with the file name and, when the system refused
+// something, its reason (e.g. "No space left on device").
 template <typename F>
 auto guarded(const std::string& path, const char* what, F&& f) -> decltype(f()) {
   try {
     return f();
   } catch (const H5::Exception& e) {
-    throw OutputError(path + ": " + what + ": " + e.getDetailMsg());
+    std::string reason;
+    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, findErrno, &reason);
+    throw OutputError(path + ": " + what + ": " + (reason.empty() ? e.getDetailMsg() : reason + " (" + e.getDetailMsg() + ")"));
   }
 }
 
@@ -206,7 +227,7 @@ struct ResultWriter::Impl {
 };
 
 ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds,
-                           double flushInterval)
+                           double flushInterval, const std::function<void()>& beforePublish)
     : m_impl(std::make_unique<Impl>()) {
   Impl& m = *m_impl;
   m.path = path;
@@ -216,9 +237,14 @@ ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, 
   m.flushInterval = flushInterval;
   m.particles = writeParticles;
   m.bonds = writeBonds;
+  // Written under a temporary name until the fixed layout is on disk: the file at `path` is
+  // always one that opens (a kill during set-up leaves at most the temporary file).
+  const std::string tmp = path + ".tmp";
+  registerTemporaryFile(tmp);
+  try {
   guarded(path, "cannot create the result file", [&] {
     H5::Exception::dontPrint();
-    m.file = H5::H5File(path, H5F_ACC_TRUNC);
+    m.file = H5::H5File(tmp, H5F_ACC_TRUNC);
     H5::Group root = m.file.openGroup("/");
     setIntAttr(root, "schema_version", kResultSchemaVersion);
     setStringAttr(root, "scenario_name", layout.scenarioName);
@@ -301,6 +327,19 @@ ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, 
       m.bodyVertices.push_back(Extendible(fb, layout.bodies[i].name, D, {m.vertexCounts[i], 3}, 1));
     m.flush();
   });
+    if (beforePublish) beforePublish();
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+      throw OutputError(path + ": cannot rename the temporary result file into place: " + errnoText(errno));
+  } catch (...) {
+    try {
+      m.file.close();
+    } catch (const H5::Exception&) {
+    }
+    std::remove(tmp.c_str());
+    unregisterTemporaryFile(tmp);
+    throw;
+  }
+  unregisterTemporaryFile(tmp);
   m.profile = WriterProfile{};  // the profile is of the appends, not of the set-up
 }
 

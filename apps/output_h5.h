@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <stdexcept>
 #include <utility>
 #include <memory>
@@ -106,10 +107,12 @@ struct WriterProfile {
 /// The result file. Not copyable.
 class ResultWriter {
  public:
-  /// Creates `path` (truncating), writes the fixed layout and flushes. `flushInterval`: the
-  /// wall-clock time between flushes (unit: s; 0: after every append). Throws OutputError.
+  /// Creates `path` + ".tmp", writes the fixed layout, flushes, calls `beforePublish` (when
+  /// set: e.g. removing an old result) and renames the file to `path`, replacing one there.
+  /// `flushInterval`: the wall-clock time between flushes (unit: s; 0: after every append).
+  /// Throws OutputError (then no temporary file is left).
   ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds,
-               double flushInterval = kDefaultFlushInterval);
+               double flushInterval = kDefaultFlushInterval, const std::function<void()>& beforePublish = {});
   /// Writes the rows still in memory and flushes; errors are swallowed here (call setStatus
   /// or flush first to see them).
   ~ResultWriter();

@@ -15,8 +15,11 @@
 #include <thread>
 
 #include "apps/output_files.h"
+#include "apps/output_folder.h"
 #include "apps/output_h5.h"
 #include "apps/run_profile.h"
+#include "apps/run_values.h"
+#include "apps/state_watch.h"
 #include "coupling/simulation.h"
 #include "dem/dem.h"
 #include "dem/specimen.h"
@@ -325,52 +328,6 @@ std::unique_ptr<coupling::Simulation> build(const ScenarioDef& def, const Prepar
   }
 }
 
-// Names of the energy ledger terms, in the order of ledgerValues.
-const std::vector<std::string> kEnergyTerms = {
-    "particle_kinetic_translational", "particle_kinetic_rotational", "particle_potential",
-    "contact_normal_strain",          "contact_tangential_strain",   "bond_strain",
-    "dissipated_normal_damping",      "dissipated_tangential_damping", "dissipated_friction",
-    "dissipated_rolling_friction",    "dissipated_bond_damping",     "lost_bond_breakage",
-    "work_by_walls",                  "body_kinetic",                "body_potential",
-    "drive_work",                     "total"};
-
-std::vector<double> ledgerValues(const coupling::EnergyLedger& l) {
-  return {l.particleKineticTranslational, l.particleKineticRotational, l.particlePotential,
-          l.contactNormalStrain, l.contactTangentialStrain, l.bondStrain,
-          l.dissipatedNormalDamping, l.dissipatedTangentialDamping, l.dissipatedFriction,
-          l.dissipatedRollingFriction, l.dissipatedBondDamping, l.lostBondBreakage,
-          l.workByWalls, l.bodyKinetic, l.bodyPotential, l.driveWork, l.total};
-}
-
-std::string motionName(machine::MotionType m) {
-  switch (m) {
-    case machine::MotionType::Static: return "static";
-    case machine::MotionType::Kinematic: return "kinematic";
-    case machine::MotionType::Dynamic: return "dynamic";
-  }
-  return "";
-}
-
-std::string formatDuration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "--:--:--";
-  const long long s = static_cast<long long>(seconds + 0.5);
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%02lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
-  return buf;
-}
-
-// Linear interpolation of y at x = target on the curve; NaN if never reached.
-double valueAt(const std::vector<std::vector<double>>& curve, double target) {
-  for (size_t i = 1; i < curve.size(); ++i) {
-    const double x0 = curve[i - 1][0], x1 = curve[i][0];
-    if ((x0 - target) * (x1 - target) <= 0.0 && x1 != x0) {
-      const double f = (target - x0) / (x1 - x0);
-      return curve[i - 1][1] + f * (curve[i][1] - curve[i - 1][1]);
-    }
-  }
-  return kNaN;
-}
-
 }  // namespace
 
 std::vector<std::string> summaryKeys(TestKind kind) {
@@ -435,14 +392,17 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   log << "threads: " << world.threadCount() << "\n";
 
   RunReport report;
-  report.outputDir = options.outputDir.empty() ? (fs::path("results") / def.name).string() : options.outputDir;
-  std::error_code ec;
-  fs::create_directories(report.outputDir, ec);
-  if (ec) {
+  OutputFolder folder;
+  try {
+    folder = openOutputFolder(options.outputDir, def.name, options.overwrite);
+  } catch (const OutputError& e) {
     report.exitCode = kExitOutput;
-    report.message = report.outputDir + ": cannot create the output folder: " + ec.message();
+    report.message = e.what();
     return report;
   }
+  report.outputDir = folder.dir;
+  log << "output: " << folder.dir << "\n";
+  if (!folder.lock->note().empty()) log << "note: " << folder.lock->note() << "\n";
   const std::string h5Name = def.name + ".h5";
   report.resultFile = (fs::path(report.outputDir) / h5Name).string();
 
@@ -488,11 +448,14 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
 
   std::unique_ptr<ResultWriter> writer;
   try {
+    // An earlier result (--overwrite) goes once the new file is whole, just before it
+    // takes its name: the folder never holds the two mixed.
     writer = std::make_unique<ResultWriter>(report.resultFile, layout, def.output.particles, def.output.bonds,
-                                            options.flushInterval);
+                                            options.flushInterval, [&] { folder.removeOldResult(h5Name + ".tmp"); });
   } catch (const OutputError& e) {
     report.exitCode = kExitOutput;
     report.message = e.what();
+    report.resultFile.clear();
     return report;
   }
 
@@ -524,6 +487,8 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   };
 
   LoopTimers timers;
+  // The first non-finite body, wall, bond or ledger state seen (apps/state_watch.h).
+  std::string nonFinite;
   auto makeRow = [&](SeriesRow& row) {
     row.time = sim->time();
     row.steps = world.stepCount();
@@ -545,6 +510,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
       const coupling::EnergyLedger ledger = sim->energyLedger();
       row.energy = ledgerValues(ledger);
       row.energyResidual = ledger.residual;
+      if (nonFinite.empty()) nonFinite = findNonFiniteLedger(kEnergyTerms, row.energy, row.energyResidual);
     }
     timers.ledger += ledgerSeconds;
     timers.seriesRows -= ledgerSeconds;  // makeRow runs inside the series-row timer
@@ -626,11 +592,29 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   double nextFrame = outputInterval, nextSeries = seriesInterval;
   std::string status = "completed";
   uint32_t stepStatus = dem::kStepOk;
+  // Stops the run for a non-finite state found at time t (status failed, exit code 4).
+  auto failNonFinite = [&](double t) {
+    std::ostringstream when;
+    when << "at t = " << t << " s (step " << world.stepCount() << ")";
+    status = "failed: non-finite state " + when.str() + ": " + nonFinite;
+    report.exitCode = kExitNumerical;
+    report.message = "numerical trouble " + when.str() + ": non-finite state of " + nonFinite + "; output up to here kept";
+  };
+  // After a write error: the status into the file if it still takes it (the summary has it).
+  auto setStatusIfPossible = [&] {
+    try {
+      writer->setStatus(status);
+    } catch (const OutputError&) {
+    }
+  };
   try {
+    nonFinite = findNonFiniteBodyOrWall(mach, world);
     writeOutput(true);
     recordCurve();
     int64_t steps = 0;
-    while (sim->time() < duration - 0.5 * dt) {
+    if (nonFinite.empty()) nonFinite = findNonFiniteBond(world);
+    if (!nonFinite.empty()) failNonFinite(sim->time());
+    while (nonFinite.empty() && sim->time() < duration - 0.5 * dt) {
       if (options.stopRequested && options.stopRequested->load()) {
         status = "interrupted";
         report.exitCode = kExitInterrupted;
@@ -681,6 +665,12 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
         stepStatus = dem::kStepOk;
       }
       timers.measurements += std::chrono::duration<double>(std::chrono::steady_clock::now() - measureStart).count();
+      if (stepStatus == dem::kStepOk) nonFinite = findNonFiniteBodyOrWall(mach, world);
+      if (!nonFinite.empty()) {
+        failNonFinite(t);
+        writeOutput(true);
+        break;
+      }
       if (stepStatus != dem::kStepOk) {
         status = "failed: " + sim->statusMessage();
         report.exitCode = kExitNumerical;
@@ -691,8 +681,13 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
       }
       const bool frameDue = t >= nextFrame - 0.5 * dt;
       if (t >= nextSeries - 0.5 * dt || frameDue) {
-        writeOutput(frameDue);
+        nonFinite = findNonFiniteBond(world);
+        writeOutput(frameDue || !nonFinite.empty());
         recordCurve();
+        if (!nonFinite.empty()) {
+          failNonFinite(t);
+          break;
+        }
         while (nextSeries <= t + 0.5 * dt) nextSeries += seriesInterval;
         while (frameDue && nextFrame <= t + 0.5 * dt) nextFrame += outputInterval;
       }
@@ -721,12 +716,20 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
     if (frameTimes.empty() || frameTimes.back() < sim->time()) {
       writeOutput(true);
       recordCurve();
+      if (!nonFinite.empty() && report.exitCode == kExitOk) failNonFinite(sim->time());
     }
     writer->setStatus(status);
   } catch (const OutputError& e) {
+    // The file could not be written: say so in it if it still takes that, and in the summary.
+    status = std::string("failed: ") + e.what();
     report.exitCode = kExitOutput;
     report.message = e.what();
-    return report;
+    setStatusIfPossible();
+  } catch (const std::exception& e) {
+    status = std::string("failed: internal error: ") + e.what();
+    report.exitCode = kExitInternal;
+    report.message = std::string("internal error: ") + e.what();
+    setStatusIfPossible();
   }
   report.steps = world.stepCount();
   report.simulatedTime = sim->time();
@@ -779,8 +782,9 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   const RunProfile profile = collectProfile(world.profile(), sim->profile(), writer->profile(), timers, wallTime, report.steps);
   s.push_back(profileSummary(profile));
   if (options.printProfile) log << formatProfile(profile);
+  // The CSV and the XDMF file first, the summary last: a summary never says completed beside
+  // a file that could not be written.
   try {
-    writeSummaryJson((fs::path(report.outputDir) / "summary.json").string(), s);
     writeCurveCsv((fs::path(report.outputDir) / (def.name + "_curve.csv")).string(), curveHeader, curve);
     XdmfLayout x;
     x.h5FileName = h5Name;
@@ -791,10 +795,26 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
       x.bodies.push_back({mach.bodyName(b), {static_cast<int>(mach.mesh(b).vertices.size()), static_cast<int>(mach.mesh(b).triangles.size())}});
     writeXdmf((fs::path(report.outputDir) / (def.name + ".xdmf")).string(), x);
   } catch (const OutputError& e) {
-    report.exitCode = kExitOutput;
-    report.message = e.what();
-    return report;
+    // The first failure stays the status; a completed or interrupted run becomes failed.
+    if (status.rfind("failed", 0) != 0) {
+      status = std::string("failed: ") + e.what();
+      report.exitCode = kExitOutput;
+    }
+    s[1].text = status;  // "status", the second entry
+    report.message = report.message.empty() || report.exitCode == kExitOutput ? e.what() : report.message + "; " + e.what();
+    setStatusIfPossible();
   }
+  try {
+    writeSummaryJson((fs::path(report.outputDir) / "summary.json").string(), s);
+  } catch (const OutputError& e) {
+    report.exitCode = kExitOutput;
+    report.message = report.message.empty() ? e.what() : report.message + "; " + e.what();
+    if (status.rfind("failed", 0) != 0) {
+      status = std::string("failed: ") + e.what();
+      setStatusIfPossible();
+    }
+  }
+  report.status = status;
   if (report.message.empty()) report.message = status;
   return report;
 }

@@ -27,7 +27,8 @@ enum ExitCode : int {
 
 /// Options of a run beyond the scenario.
 struct RunOptions {
-  std::string outputDir;                      ///< empty: results/<scenario name>
+  std::string outputDir;                      ///< empty: a new folder results/<name>[-N]
+  bool overwrite = false;                     ///< outputDir may hold a result: replace it
   std::optional<double> loadingSpeedup;       ///< overrides solver.loading_speedup (1: real rate)
   std::optional<int64_t> maxSteps;            ///< stop after this many steps (smoke tests)
   std::optional<double> duration;             ///< overrides solver.duration (unit: s)
@@ -44,6 +45,7 @@ struct RunOptions {
 /// What a run did.
 struct RunReport {
   int exitCode = kExitOk;
+  std::string status;           ///< as summary.json and the result file (empty: none written)
   std::string message;          ///< why it stopped, for the user
   std::string outputDir;
   std::string resultFile;       ///< the .h5 file
@@ -57,7 +59,10 @@ struct RunReport {
 std::string checkScenario(const ScenarioDef& def);
 
 /// Runs the scenario. Invalid input (found while building) throws ScenarioError before any
-/// output exists; everything after that is reported in RunReport::exitCode.
+/// output exists; everything after that is reported in RunReport::exitCode, which agrees with
+/// the status written (docs/output.md, "The status"). The output folder: a new one of its
+/// own without outputDir; outputDir holding a result is refused (kExitOutput) unless
+/// `overwrite`; a folder another run is writing into is refused at once (its lock).
 RunReport runScenario(const ScenarioDef& def, const RunOptions& options);
 
 /// The keys summary.json has for every run, and per test kind (docs/output.md).

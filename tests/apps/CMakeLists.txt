@@ -17,3 +17,8 @@ agridem_add_test(apps_kill_test SOURCES kill_test.cpp LIBS agridem_io ${HDF5_CXX
 target_include_directories(apps_kill_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(apps_kill_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>" ${HDF5_DEFINITIONS})
 add_dependencies(apps_kill_test agridem)
+# Output folders, the status and the watch of every number (docs/output.md): tiny runs of the
+# program (a few seconds in all).
+agridem_add_test(apps_reliability_test SOURCES reliability_test.cpp LIBS agridem_io)
+target_compile_definitions(apps_reliability_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+add_dependencies(apps_reliability_test agridem)
