@@ -161,5 +161,49 @@ TEST(KilledRun, LeavesAReadableFileUpToItsLastFlush) {
   for (double x : positions) ASSERT_TRUE(std::isfinite(x));
 }
 
+// SIGKILL at any instant, set-up included: the result file, if it exists, opens and says how
+// far the run got (status running, rows and frames of one length each); before it exists the
+// folder holds at most the temporary file, never a file that does not open. The instants
+// span the set-up (building the internode of the Charpy case, the layout) and the first rows.
+TEST(KilledRun, AtAnyInstantTheVisibleFileOpens) {
+  setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
+  H5::Exception::dontPrint();
+  const ScratchDir scratch("agridem_kill_instants");
+  const std::string scenario = kSource + "/scenarios/charpy_cutting.yaml";
+  int withFile = 0;
+  const double delays[] = {0.05, 0.2, 0.35, 0.5, 0.8, 1.2};
+  for (size_t k = 0; k < std::size(delays); ++k) {
+    const std::string out = (scratch.path() / ("out" + std::to_string(k))).string();
+    const std::string h5 = out + "/charpy_cutting.h5";
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      const int devnull = ::open("/dev/null", O_WRONLY);
+      if (devnull >= 0) {
+        dup2(devnull, 1);
+        dup2(devnull, 2);
+      }
+      execl(kCli.c_str(), kCli.c_str(), "run", scenario.c_str(), "-o", out.c_str(), "--flush-interval", "0.2", "-q",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::duration<double>(delays[k]));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed at " << delays[k] << " s";
+    if (!fs::exists(h5)) continue;
+    ++withFile;
+    EXPECT_EQ(readResultAttribute(h5, "status"), "running") << "killed at " << delays[k] << " s";
+    const std::map<std::string, hsize_t> series = rowsUnder(h5, "/series");
+    for (const auto& [name, n] : series) EXPECT_EQ(n, series.at("/series/time")) << name << ", killed at " << delays[k] << " s";
+    const std::map<std::string, hsize_t> frames = rowsUnder(h5, "/frames");
+    for (const auto& [name, n] : frames) EXPECT_EQ(n, frames.at("/frames/time")) << name << ", killed at " << delays[k] << " s";
+    EXPECT_NO_THROW(describeResultFile(h5)) << "killed at " << delays[k] << " s";
+  }
+  // The later instants fall after the file was made (the set-up takes well under a second).
+  EXPECT_GE(withFile, 1);
+}
+
 }  // namespace
 }  // namespace app
