@@ -21,7 +21,7 @@ run() {  # run NAME FILE [options...]: one result folder results/NAME
   local name=$1 file=$2
   shift 2
   echo "run_validation: $name" >&2
-  "$AGRIDEM" run "$file" -o "results/$name" -q "$@"
+  "$AGRIDEM" run "$file" -o "results/$name" --overwrite -q "$@"
 }
 
 # Cut variants: each changes one thing of charpy_cutting.yaml (relative includes are relative
