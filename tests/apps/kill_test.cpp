@@ -163,16 +163,17 @@ TEST(KilledRun, LeavesAReadableFileUpToItsLastFlush) {
 
 // SIGKILL at any instant, set-up included: the result file, if it exists, opens and says how
 // far the run got (status running, rows and frames of one length each); before it exists the
-// folder holds at most the temporary file, never a file that does not open. The instants
-// span the set-up (building the internode of the Charpy case, the layout) and the first rows.
+// folder holds at most the temporary file, never a file that does not open. The instants: four
+// fixed ones in the set-up (building the internode of the Charpy case), the moment the
+// temporary file appears (its layout being written), and 0.1 s after the file got its name.
 TEST(KilledRun, AtAnyInstantTheVisibleFileOpens) {
   setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
   H5::Exception::dontPrint();
   const ScratchDir scratch("agridem_kill_instants");
   const std::string scenario = kSource + "/scenarios/charpy_cutting.yaml";
-  int withFile = 0;
-  const double delays[] = {0.05, 0.2, 0.35, 0.5, 0.8, 1.2};
-  for (size_t k = 0; k < std::size(delays); ++k) {
+  const double delays[] = {0.05, 0.2, 0.35, 0.6};
+  const int instants = static_cast<int>(std::size(delays)) + 2;
+  for (int k = 0; k < instants; ++k) {
     const std::string out = (scratch.path() / ("out" + std::to_string(k))).string();
     const std::string h5 = out + "/charpy_cutting.h5";
     const pid_t pid = fork();
@@ -187,22 +188,33 @@ TEST(KilledRun, AtAnyInstantTheVisibleFileOpens) {
             static_cast<char*>(nullptr));
       _exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::duration<double>(delays[k]));
+    std::string when;
+    if (k < static_cast<int>(std::size(delays))) {
+      std::this_thread::sleep_for(std::chrono::duration<double>(delays[k]));
+      when = std::to_string(delays[k]) + " s after the start";
+    } else {
+      const std::string awaited = k == instants - 2 ? h5 + ".tmp" : h5;
+      const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+      while (!fs::exists(awaited) && !fs::exists(h5) && std::chrono::steady_clock::now() < deadline)
+        std::this_thread::sleep_for(std::chrono::microseconds(200));
+      if (k == instants - 1) std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      when = k == instants - 2 ? "when the temporary file appeared" : "0.1 s after the file got its name";
+    }
     kill(pid, SIGKILL);
     int status = 0;
     waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed at " << delays[k] << " s";
+    ASSERT_TRUE(WIFSIGNALED(status)) << "the run ended before it was killed " << when;
+    if (k == instants - 1) {
+      ASSERT_TRUE(fs::exists(h5)) << "no result file within 60 s";
+    }
     if (!fs::exists(h5)) continue;
-    ++withFile;
-    EXPECT_EQ(readResultAttribute(h5, "status"), "running") << "killed at " << delays[k] << " s";
+    EXPECT_EQ(readResultAttribute(h5, "status"), "running") << "killed " << when;
     const std::map<std::string, hsize_t> series = rowsUnder(h5, "/series");
-    for (const auto& [name, n] : series) EXPECT_EQ(n, series.at("/series/time")) << name << ", killed at " << delays[k] << " s";
+    for (const auto& [name, n] : series) EXPECT_EQ(n, series.at("/series/time")) << name << ", killed " << when;
     const std::map<std::string, hsize_t> frames = rowsUnder(h5, "/frames");
-    for (const auto& [name, n] : frames) EXPECT_EQ(n, frames.at("/frames/time")) << name << ", killed at " << delays[k] << " s";
-    EXPECT_NO_THROW(describeResultFile(h5)) << "killed at " << delays[k] << " s";
+    for (const auto& [name, n] : frames) EXPECT_EQ(n, frames.at("/frames/time")) << name << ", killed " << when;
+    EXPECT_NO_THROW(describeResultFile(h5)) << "killed " << when;
   }
-  // The later instants fall after the file was made (the set-up takes well under a second).
-  EXPECT_GE(withFile, 1);
 }
 
 }  // namespace
