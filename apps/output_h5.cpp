@@ -27,27 +27,52 @@ double secondsSince(Clock::time_point start) {
 
 // The system's reason for the innermost failure on HDF5's error stack: its file driver writes
 // "errno = N" into the message of a failed read, write, truncate or open.
-herr_t findErrno(unsigned, const H5E_error2_t* e, void* data) {
-  auto* reason = static_cast<std::string*>(data);
-  if (e->desc == nullptr || !reason->empty()) return 0;
-  const std::string d = e->desc;
-  const size_t p = d.find("errno = ");
-  if (p != std::string::npos) {
-    const int n = std::atoi(d.c_str() + p + 8);
-    if (n > 0) *reason = errnoText(n);
-  }
+// Collects the messages of the error stack, outermost first.
+herr_t collectMessages(unsigned, const H5E_error2_t* e, void* data) {
+  auto* messages = static_cast<std::vector<std::string>*>(data);
+  messages->push_back(e->desc ? std::string(e->desc) : std::string());
   return 0;
+}
+
+// The system's reason in the stack's messages ("errno = N"); empty when there is none.
+std::string systemReason() {
+  std::vector<std::string> messages;
+  H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, collectMessages, &messages);
+  for (const std::string& m : messages) {
+    const size_t p = m.find("errno = ");
+    if (p == std::string::npos) continue;
+    const int n = std::atoi(m.c_str() + p + 8);
+    if (n > 0) return errnoText(n);
+  }
+  return {};
+}
+
+// The system's reason of the first failed HDF5 call in the current guarded() call, recorded by
+// HDF5's automatic error handler while the error stack is whole (the destructors that run
+// while the exception unwinds clear it).
+std::string g_systemReason;
+
+herr_t recordFailure(hid_t, void*) {
+  if (g_systemReason.empty()) g_systemReason = systemReason();
+  return 0;
+}
+
+// HDF5 prints nothing; each failure's system reason is recorded for guarded().
+void quietHdf5Errors() {
+  H5::Exception::dontPrint();
+  H5Eset_auto2(H5E_DEFAULT, recordFailure, nullptr);
 }
 
 // Turns HDF5's exceptions into OutputError with the file name and, when the system refused
 // something, its reason (e.g. "No space left on device").
 template <typename F>
 auto guarded(const std::string& path, const char* what, F&& f) -> decltype(f()) {
+  g_systemReason.clear();
+  quietHdf5Errors();  // a reader elsewhere in the process may have set HDF5's handler
   try {
     return f();
   } catch (const H5::Exception& e) {
-    std::string reason;
-    H5Ewalk2(H5E_DEFAULT, H5E_WALK_DOWNWARD, findErrno, &reason);
+    const std::string reason = g_systemReason;
     throw OutputError(path + ": " + what + ": " + (reason.empty() ? e.getDetailMsg() : reason + " (" + e.getDetailMsg() + ")"));
   }
 }
@@ -243,7 +268,7 @@ ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, 
   registerTemporaryFile(tmp);
   try {
   guarded(path, "cannot create the result file", [&] {
-    H5::Exception::dontPrint();
+    quietHdf5Errors();
     m.file = H5::H5File(tmp, H5F_ACC_TRUNC);
     H5::Group root = m.file.openGroup("/");
     setIntAttr(root, "schema_version", kResultSchemaVersion);
@@ -438,7 +463,7 @@ std::vector<double> readResultSeries(const std::string& path, const std::string&
 
 std::string readResultAttribute(const std::string& path, const std::string& name) {
   return guarded(path, ("cannot read attribute " + name).c_str(), [&] {
-    H5::Exception::dontPrint();
+    quietHdf5Errors();
     H5::H5File file(path, H5F_ACC_RDONLY);
     H5::Group root = file.openGroup("/");
     if (!root.attrExists(name)) return std::string();
@@ -456,7 +481,7 @@ std::string readResultAttribute(const std::string& path, const std::string& name
 
 std::string describeResultFile(const std::string& path) {
   return guarded(path, "cannot read the result file", [&] {
-    H5::Exception::dontPrint();
+    quietHdf5Errors();
     H5::H5File file(path, H5F_ACC_RDONLY);
     std::ostringstream out;
     out << "file:            " << path << "\n";

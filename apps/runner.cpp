@@ -801,7 +801,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
       report.exitCode = kExitOutput;
     }
     s[1].text = status;  // "status", the second entry
-    report.message = report.message.empty() || report.exitCode == kExitOutput ? e.what() : report.message + "; " + e.what();
+    report.message = report.message.empty() ? e.what() : report.message + "; " + e.what();
     setStatusIfPossible();
   }
   try {
