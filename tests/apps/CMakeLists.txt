@@ -29,3 +29,8 @@ endif()
 add_dependencies(apps_study_cli_test agridem)
 # The bending rig's catch floor under the supports and clear of the specimen (instant).
 agridem_add_test(apps_bending_floor_test SOURCES bending_floor_test.cpp LIBS agridem_io)
+# Output folders, the status and the watch of every number (docs/output.md): tiny runs of the
+# program (a few seconds in all).
+agridem_add_test(apps_reliability_test SOURCES reliability_test.cpp LIBS agridem_io)
+target_compile_definitions(apps_reliability_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+add_dependencies(apps_reliability_test agridem)
