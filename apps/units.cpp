@@ -29,6 +29,9 @@ constexpr UnitEntry kUnits[] = {
     {"cm", 1e-2, dim::kLength},
     {"um", 1e-6, dim::kLength},
     {"km", 1e3, dim::kLength},
+    // The inch, exactly 25.4 mm (CAD files in inches). Names are matched whole, so "min" is
+    // still the minute and "in" never a prefix of it; there is no other "in" in the table.
+    {"in", 0.0254, dim::kLength},
     {"s", 1.0, dim::kTime},
     {"ms", 1e-3, dim::kTime},
     {"us", 1e-6, dim::kTime},
@@ -230,6 +233,26 @@ std::optional<double> parseQuantityAs(std::string_view text, const Dimension& ex
     return std::nullopt;
   }
   return q.value;
+}
+
+std::optional<double> parsePositiveQuantityAs(std::string_view text, const Dimension& expected,
+                                              std::string& error) {
+  const std::optional<double> v = parseQuantityAs(text, expected, error);
+  if (v && *v <= 0.0) {
+    error = "must be > 0";
+    return std::nullopt;
+  }
+  return v;
+}
+
+std::optional<double> parseLengthUnit(std::string_view text, std::string& error) {
+  const std::string_view s = trim(text);
+  // A unit name alone starts with a letter (or '%'/'_', which the unit table then refuses);
+  // a number starts with a digit, a sign or a point.
+  const bool nameAlone = !s.empty() && !std::isdigit(static_cast<unsigned char>(s.front())) &&
+                         s.front() != '.' && s.front() != '-' && s.front() != '+';
+  if (nameAlone) return parsePositiveQuantityAs(cat({"1 ", s}), dim::kLength, error);
+  return parsePositiveQuantityAs(s, dim::kLength, error);
 }
 
 }  // namespace app

@@ -58,7 +58,7 @@ struct QuantityParse {
 /// Parses "<number> [unit expression]". The unit expression is a product of units, each with an
 /// optional integer power (`m^2`, `s^-1`), separated by spaces or `*`, with at most one `/`
 /// (everything after it divides): `kg/m^3`, `kg m^2`, `kg*m^2`, `mm/min`, `m/s^2`, `N m`.
-/// Units: m mm cm um km, s ms us min h, kg g, N kN, Pa kPa MPa GPa, J, W, deg rad, rpm, %.
+/// Units: m mm cm um km in (inch, 25.4 mm), s ms us min h, kg g, N kN, Pa kPa MPa GPa, J, W, deg rad, rpm, %.
 QuantityParse parseQuantity(std::string_view text);
 
 /// Parses `text` and checks it against `expected`. A bare number is taken as SI in the expected
@@ -66,5 +66,15 @@ QuantityParse parseQuantity(std::string_view text);
 /// `wrong dimension: expected length (m, mm), got mass (kg, g)`.
 std::optional<double> parseQuantityAs(std::string_view text, const Dimension& expected,
                                       std::string& error);
+
+/// Parses the length unit of a mesh file (unit: m per file unit), as a scenario's `parts.*.unit`
+/// and `agridem mesh --unit` take it: a unit name alone ("mm", "in") means one of it; a length
+/// ("25.4 mm", "1 in") is that length; a bare number is metres ("0.001"). Must be > 0. Returns
+/// nullopt with `error` set to the rule broken.
+std::optional<double> parseLengthUnit(std::string_view text, std::string& error);
+
+/// Parses `text` as parseQuantityAs does and requires the value to be > 0 (a density, a unit).
+std::optional<double> parsePositiveQuantityAs(std::string_view text, const Dimension& expected,
+                                              std::string& error);
 
 }  // namespace app

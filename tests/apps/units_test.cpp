@@ -39,6 +39,54 @@ TEST(Units, LengthTimeMass) {
   EXPECT_DOUBLE_EQ(si("56.49 kg", dim::kMass), 56.49);
 }
 
+TEST(Units, InchIsALengthAndNotConfusedWithTheMinute) {
+  EXPECT_NEAR(si("1 in", dim::kLength), 0.0254, 0.0254 * kRel);
+  EXPECT_NEAR(si("12 in", dim::kLength), 0.3048, 0.3048 * kRel);
+  EXPECT_NEAR(si("2.5in", dim::kLength), 0.0635, 0.0635 * kRel);
+  EXPECT_NEAR(si("1 in^2", Dimension{0, 2, 0, 0}), 0.0254 * 0.0254, 0.0254 * 0.0254 * kRel);
+  EXPECT_NEAR(si("10 in/min", dim::kSpeed), 0.254 / 60.0, 0.254 / 60.0 * kRel);
+  EXPECT_DOUBLE_EQ(si("1 min", dim::kTime), 60.0);  // the minute stays a time
+  EXPECT_EQ(failure("1 in", dim::kTime), "wrong dimension: expected time (s, ms, min), got length (m, mm)");
+  EXPECT_EQ(failure("1 inch", dim::kLength), "unknown unit \"inch\"");
+  EXPECT_EQ(failure("1 In", dim::kLength), "unknown unit \"In\"");
+  EXPECT_EQ(failure("inf in", dim::kLength), "must be finite");
+}
+
+TEST(Units, LengthUnitOfAMeshFile) {
+  std::string error;
+  // A unit name alone is one of it; a length is that length; a bare number is metres.
+  EXPECT_NEAR(parseLengthUnit("mm", error).value_or(0.0), 1e-3, 1e-3 * kRel) << error;
+  EXPECT_NEAR(parseLengthUnit("in", error).value_or(0.0), 0.0254, 0.0254 * kRel) << error;
+  EXPECT_NEAR(parseLengthUnit(" in ", error).value_or(0.0), 0.0254, 0.0254 * kRel) << error;
+  EXPECT_NEAR(parseLengthUnit("25.4 mm", error).value_or(0.0), 0.0254, 0.0254 * kRel) << error;
+  EXPECT_NEAR(parseLengthUnit("1 in", error).value_or(0.0), 0.0254, 0.0254 * kRel) << error;
+  EXPECT_DOUBLE_EQ(parseLengthUnit("0.001", error).value_or(0.0), 0.001) << error;
+  EXPECT_DOUBLE_EQ(parseLengthUnit(".5", error).value_or(0.0), 0.5) << error;
+  EXPECT_DOUBLE_EQ(parseLengthUnit("m", error).value_or(0.0), 1.0) << error;
+  EXPECT_FALSE(parseLengthUnit("furlong", error));
+  EXPECT_EQ(error, "unknown unit \"furlong\"");
+  EXPECT_FALSE(parseLengthUnit("kg", error));
+  EXPECT_EQ(error, "wrong dimension: expected length (m, mm), got mass (kg, g)");
+  EXPECT_FALSE(parseLengthUnit("0 mm", error));
+  EXPECT_EQ(error, "must be > 0");
+  EXPECT_FALSE(parseLengthUnit("-1", error));
+  EXPECT_EQ(error, "must be > 0");
+  EXPECT_FALSE(parseLengthUnit("", error));
+  EXPECT_EQ(error, "empty value");
+}
+
+TEST(Units, PositiveQuantity) {
+  std::string error;
+  EXPECT_NEAR(parsePositiveQuantityAs("7.85 g/cm^3", dim::kDensity, error).value_or(0.0), 7850.0, 7850.0 * kRel);
+  EXPECT_DOUBLE_EQ(parsePositiveQuantityAs("7850", dim::kDensity, error).value_or(0.0), 7850.0);
+  EXPECT_FALSE(parsePositiveQuantityAs("0 kg/m^3", dim::kDensity, error));
+  EXPECT_EQ(error, "must be > 0");
+  EXPECT_FALSE(parsePositiveQuantityAs("-2 g/cm^3", dim::kDensity, error));
+  EXPECT_EQ(error, "must be > 0");
+  EXPECT_FALSE(parsePositiveQuantityAs("2 g/cm^2", dim::kDensity, error));
+  EXPECT_EQ(error, "wrong dimension: expected density (kg/m^3, g/cm^3), got kg m^-2");
+}
+
 TEST(Units, SpeedsAndRates) {
   EXPECT_DOUBLE_EQ(si("3.47 m/s", dim::kSpeed), 3.47);
   EXPECT_NEAR(si("200 mm/min", dim::kSpeed), 0.2 / 60.0, 0.2 / 60.0 * kRel);
