@@ -2,7 +2,7 @@
 //   agridem run SCENARIO [-o DIR] [--threads N] [--speedup X | --real-rate] [--steps N]
 //               [--duration T] [--flush-interval S] [--profile] [-q]
 //   agridem check SCENARIO
-//   agridem mesh FILE [--unit mm] [--density 7850]
+//   agridem mesh FILE [--unit mm] [--density "7850 kg/m^3"]
 //   agridem info RESULT.h5
 #include <unistd.h>
 
@@ -43,9 +43,10 @@ int main(int argc, char** argv) {
   CLI::App cli{"agridem: coupled multibody-DEM simulator for agricultural machine design"};
   cli.require_subcommand(1);
 
-  std::string scenarioPath, outputDir, meshPath, unitText = "m", resultPath;
+  std::string scenarioPath, outputDir, meshPath, resultPath;
+  // The mesh options are physical quantities, read like scenario values (apps/units.h).
+  std::string unitText = "m", densityText = "7850";
   int threads = 0;  // 0: every core of the machine
-  double density = 7850.0;
   std::optional<double> speedup;
   bool realRate = false, quiet = false, profile = false;
   double flushInterval = app::kDefaultFlushInterval;
@@ -72,8 +73,10 @@ int main(int argc, char** argv) {
 
   CLI::App* mesh = cli.add_subcommand("mesh", "show what a CAD mesh looks like to agridem");
   mesh->add_option("file", meshPath, "mesh file (STL, OBJ, PLY, glTF, ...)")->required();
-  mesh->add_option("--unit", unitText, "length unit of the file (m, mm, cm, ...)");
-  mesh->add_option("--density", density, "density for the mass properties (kg/m^3)")->check(CLI::PositiveNumber);
+  mesh->add_option("--unit", unitText,
+                   "length unit of the file: a unit (m, mm, in, ...), a length (\"25.4 mm\") or metres (0.001)");
+  mesh->add_option("--density", densityText,
+                   "density for the mass properties: \"7.85 g/cm^3\", or kg/m^3 for a bare number (default 7850)");
 
   CLI::App* info = cli.add_subcommand("info", "summary of a result file");
   info->add_option("result", resultPath, "result file (.h5)")->required();
@@ -92,13 +95,19 @@ int main(int argc, char** argv) {
       return app::kExitOk;
     }
     if (*mesh) {
+      // Bad values are named with the option, the value and the rule, as scenario values are.
       std::string error;
-      const std::optional<double> unit = app::parseQuantityAs("1 " + unitText, app::dim::kLength, error);
+      const std::optional<double> unit = app::parseLengthUnit(unitText, error);
       if (!unit) {
-        std::cerr << "--unit " << unitText << ": " << error << "\n";
+        std::cerr << "agridem mesh: --unit \"" << unitText << "\": " << error << "\n";
         return app::kExitUsage;
       }
-      std::cout << app::describeMesh(meshPath, *unit, density);
+      const std::optional<double> density = app::parsePositiveQuantityAs(densityText, app::dim::kDensity, error);
+      if (!density) {
+        std::cerr << "agridem mesh: --density \"" << densityText << "\": " << error << "\n";
+        return app::kExitUsage;
+      }
+      std::cout << app::describeMesh(meshPath, *unit, *density);
       return app::kExitOk;
     }
     if (*info) {

@@ -1,11 +1,23 @@
 // Mesh report for `agridem mesh`.
 #include "apps/mesh_report.h"
 
+#include <array>
 #include <sstream>
 
 #include "machine/mesh_import.h"
 
 namespace app {
+
+double surfaceArea(const machine::TriangleMesh& mesh) {
+  double twiceArea = 0.0;
+  for (const std::array<int, 3>& t : mesh.triangles) {
+    const Eigen::Vector3d& a = mesh.vertices[static_cast<size_t>(t[0])];
+    const Eigen::Vector3d& b = mesh.vertices[static_cast<size_t>(t[1])];
+    const Eigen::Vector3d& c = mesh.vertices[static_cast<size_t>(t[2])];
+    twiceArea += (b - a).cross(c - a).norm();
+  }
+  return 0.5 * twiceArea;
+}
 
 std::string describeMesh(const std::string& path, double unitToMetre, double density) {
   machine::MeshImportOptions opt;
@@ -22,6 +34,7 @@ std::string describeMesh(const std::string& path, double unitToMetre, double den
   out << "size:           " << size.x() << " x " << size.y() << " x " << size.z() << " m\n";
   out << "bounds:         [" << r.boundsMin.x() << ", " << r.boundsMin.y() << ", " << r.boundsMin.z() << "] .. ["
       << r.boundsMax.x() << ", " << r.boundsMax.y() << ", " << r.boundsMax.z() << "] m\n";
+  out << "surface area:   " << surfaceArea(mesh) << " m^2\n";
   out << "closed:         " << (r.closed ? "yes" : "no") << " (boundary edges " << r.boundaryEdgeCount
       << ", non-manifold edges " << r.nonManifoldEdgeCount << ")\n";
   if (r.closed) {

@@ -17,3 +17,7 @@ agridem_add_test(apps_kill_test SOURCES kill_test.cpp LIBS agridem_io ${HDF5_CXX
 target_include_directories(apps_kill_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(apps_kill_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>" ${HDF5_DEFINITIONS})
 add_dependencies(apps_kill_test agridem)
+# agridem mesh: surface area, units of --unit and --density, messages (runs the program).
+agridem_add_test(apps_mesh_report_test SOURCES mesh_report_test.cpp LIBS agridem_io)
+target_compile_definitions(apps_mesh_report_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+add_dependencies(apps_mesh_report_test agridem)
