@@ -1,6 +1,8 @@
 // Quantity parser: every unit of the table, composite units, dimension checks, bad input.
 #include "apps/units.h"
 
+#include "apps/scenario_yaml.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -73,6 +75,29 @@ TEST(Units, LengthUnitOfAMeshFile) {
   EXPECT_EQ(error, "must be > 0");
   EXPECT_FALSE(parseLengthUnit("", error));
   EXPECT_EQ(error, "empty value");
+}
+
+// The inch reaches a scenario's mesh unit: `unit: in`, `unit: 1 in` and `unit: 25.4 mm` are the
+// same 0.0254 m per file unit.
+TEST(Units, ScenarioMeshUnitTakesTheInch) {
+  for (const char* unit : {"in", "1 in", "25.4 mm", "0.0254"}) {
+    const std::string text = std::string(R"(
+materials:
+  grain: {density: 1000 kg/m^3, shear_modulus: 10 MPa, poisson: 0.25}
+  steel: {density: 7850 kg/m^3, youngs_modulus: 210 GPa, poisson: 0.3}
+templates:
+  ball: {type: sphere, radius: 2.5 mm, material: grain}
+specimen: {type: lattice, template: ball, origin: [0, 0, 10 mm], count: [2, 2, 2], spacing: 6 mm}
+parts:
+  plate: {mesh: ../meshes/press_jaw.stl, material: steel, unit: )") + unit + R"(}
+solver: {time_step: 2 us, duration: 1 ms}
+)";
+    LoadOptions options;
+    options.checkMeshes = false;  // the part's size against the specimen is not the point here
+    const ScenarioDef def = loadScenarioText(text, "inch.yaml", std::string(AGRIDEM_SOURCE_DIR) + "/scenarios", options);
+    ASSERT_EQ(def.parts.size(), 1u) << unit;
+    EXPECT_NEAR(def.parts[0].unitToMetre, 0.0254, 0.0254 * kRel) << unit;
+  }
 }
 
 TEST(Units, PositiveQuantity) {
