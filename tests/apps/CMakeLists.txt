@@ -21,3 +21,5 @@ add_dependencies(apps_kill_test agridem)
 agridem_add_test(apps_mesh_report_test SOURCES mesh_report_test.cpp LIBS agridem_io)
 target_compile_definitions(apps_mesh_report_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
 add_dependencies(apps_mesh_report_test agridem)
+# Every "model.md §N" in the project names a section of docs/model.md (reads the source tree).
+agridem_add_test(apps_model_citations_test SOURCES model_citations_test.cpp)
