@@ -4,6 +4,8 @@
 #include <array>
 #include <sstream>
 
+#include <Eigen/Geometry>
+
 #include "machine/mesh_import.h"
 
 namespace app {
