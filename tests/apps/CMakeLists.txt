@@ -34,3 +34,9 @@ agridem_add_test(apps_bending_floor_test SOURCES bending_floor_test.cpp LIBS agr
 agridem_add_test(apps_reliability_test SOURCES reliability_test.cpp LIBS agridem_io)
 target_compile_definitions(apps_reliability_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
 add_dependencies(apps_reliability_test agridem)
+# agridem mesh: surface area, units of --unit and --density, messages (runs the program).
+agridem_add_test(apps_mesh_report_test SOURCES mesh_report_test.cpp LIBS agridem_io)
+target_compile_definitions(apps_mesh_report_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+add_dependencies(apps_mesh_report_test agridem)
+# Every "model.md §N" in the project names a section of docs/model.md (reads the source tree).
+agridem_add_test(apps_model_citations_test SOURCES model_citations_test.cpp)

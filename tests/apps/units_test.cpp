@@ -1,6 +1,8 @@
 // Quantity parser: every unit of the table, composite units, dimension checks, bad input.
 #include "apps/units.h"
 
+#include "apps/scenario_yaml.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,6 +39,77 @@ TEST(Units, LengthTimeMass) {
   EXPECT_DOUBLE_EQ(si("1 h", dim::kTime), 3600.0);
   EXPECT_NEAR(si("42.52 g", dim::kMass), 0.04252, 0.04252 * kRel);
   EXPECT_DOUBLE_EQ(si("56.49 kg", dim::kMass), 56.49);
+}
+
+TEST(Units, InchIsALengthAndNotConfusedWithTheMinute) {
+  EXPECT_NEAR(si("1 in", dim::kLength), 0.0254, 0.0254 * kRel);
+  EXPECT_NEAR(si("12 in", dim::kLength), 0.3048, 0.3048 * kRel);
+  EXPECT_NEAR(si("2.5in", dim::kLength), 0.0635, 0.0635 * kRel);
+  EXPECT_NEAR(si("1 in^2", Dimension{0, 2, 0, 0}), 0.0254 * 0.0254, 0.0254 * 0.0254 * kRel);
+  EXPECT_NEAR(si("10 in/min", dim::kSpeed), 0.254 / 60.0, 0.254 / 60.0 * kRel);
+  EXPECT_DOUBLE_EQ(si("1 min", dim::kTime), 60.0);  // the minute stays a time
+  EXPECT_EQ(failure("1 in", dim::kTime), "wrong dimension: expected time (s, ms, min), got length (m, mm)");
+  EXPECT_EQ(failure("1 inch", dim::kLength), "unknown unit \"inch\"");
+  EXPECT_EQ(failure("1 In", dim::kLength), "unknown unit \"In\"");
+  EXPECT_EQ(failure("inf in", dim::kLength), "must be finite");
+}
+
+TEST(Units, LengthUnitOfAMeshFile) {
+  std::string error;
+  // A unit name alone is one of it; a length is that length; a bare number is metres.
+  EXPECT_NEAR(parseLengthUnit("mm", error).value_or(0.0), 1e-3, 1e-3 * kRel) << error;
+  EXPECT_NEAR(parseLengthUnit("in", error).value_or(0.0), 0.0254, 0.0254 * kRel) << error;
+  EXPECT_NEAR(parseLengthUnit(" in ", error).value_or(0.0), 0.0254, 0.0254 * kRel) << error;
+  EXPECT_NEAR(parseLengthUnit("25.4 mm", error).value_or(0.0), 0.0254, 0.0254 * kRel) << error;
+  EXPECT_NEAR(parseLengthUnit("1 in", error).value_or(0.0), 0.0254, 0.0254 * kRel) << error;
+  EXPECT_DOUBLE_EQ(parseLengthUnit("0.001", error).value_or(0.0), 0.001) << error;
+  EXPECT_DOUBLE_EQ(parseLengthUnit(".5", error).value_or(0.0), 0.5) << error;
+  EXPECT_DOUBLE_EQ(parseLengthUnit("m", error).value_or(0.0), 1.0) << error;
+  EXPECT_FALSE(parseLengthUnit("furlong", error));
+  EXPECT_EQ(error, "unknown unit \"furlong\"");
+  EXPECT_FALSE(parseLengthUnit("kg", error));
+  EXPECT_EQ(error, "wrong dimension: expected length (m, mm), got mass (kg, g)");
+  EXPECT_FALSE(parseLengthUnit("0 mm", error));
+  EXPECT_EQ(error, "must be > 0");
+  EXPECT_FALSE(parseLengthUnit("-1", error));
+  EXPECT_EQ(error, "must be > 0");
+  EXPECT_FALSE(parseLengthUnit("", error));
+  EXPECT_EQ(error, "empty value");
+}
+
+// The inch reaches a scenario's mesh unit: `unit: in`, `unit: 1 in` and `unit: 25.4 mm` are the
+// same 0.0254 m per file unit.
+TEST(Units, ScenarioMeshUnitTakesTheInch) {
+  for (const char* unit : {"in", "1 in", "25.4 mm", "0.0254"}) {
+    const std::string text = std::string(R"(
+materials:
+  grain: {density: 1000 kg/m^3, shear_modulus: 10 MPa, poisson: 0.25}
+  steel: {density: 7850 kg/m^3, youngs_modulus: 210 GPa, poisson: 0.3}
+templates:
+  ball: {type: sphere, radius: 2.5 mm, material: grain}
+specimen: {type: lattice, template: ball, origin: [0, 0, 10 mm], count: [2, 2, 2], spacing: 6 mm}
+parts:
+  plate: {mesh: ../meshes/press_jaw.stl, material: steel, unit: )") + unit + R"(}
+solver: {time_step: 2 us, duration: 1 ms}
+)";
+    LoadOptions options;
+    options.checkMeshes = false;  // the part's size against the specimen is not the point here
+    const ScenarioDef def = loadScenarioText(text, "inch.yaml", std::string(AGRIDEM_SOURCE_DIR) + "/scenarios", options);
+    ASSERT_EQ(def.parts.size(), 1u) << unit;
+    EXPECT_NEAR(def.parts[0].unitToMetre, 0.0254, 0.0254 * kRel) << unit;
+  }
+}
+
+TEST(Units, PositiveQuantity) {
+  std::string error;
+  EXPECT_NEAR(parsePositiveQuantityAs("7.85 g/cm^3", dim::kDensity, error).value_or(0.0), 7850.0, 7850.0 * kRel);
+  EXPECT_DOUBLE_EQ(parsePositiveQuantityAs("7850", dim::kDensity, error).value_or(0.0), 7850.0);
+  EXPECT_FALSE(parsePositiveQuantityAs("0 kg/m^3", dim::kDensity, error));
+  EXPECT_EQ(error, "must be > 0");
+  EXPECT_FALSE(parsePositiveQuantityAs("-2 g/cm^3", dim::kDensity, error));
+  EXPECT_EQ(error, "must be > 0");
+  EXPECT_FALSE(parsePositiveQuantityAs("2 g/cm^2", dim::kDensity, error));
+  EXPECT_EQ(error, "wrong dimension: expected density (kg/m^3, g/cm^3), got kg m^-2");
 }
 
 TEST(Units, SpeedsAndRates) {
