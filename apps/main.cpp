@@ -68,8 +68,9 @@ int runStudy(bool calibration, const std::string& studyPath, const std::string& 
   std::signal(SIGTERM, onStopSignal);
   app::ExecOptions exec;
   exec.program = app::selfProgram();
-  exec.threads = threads;
-  exec.jobs = jobs.value_or(std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / threads));
+  // A case's DEM threads: one unless asked (the cases themselves fill the cores).
+  exec.threads = threads > 0 ? threads : 1;
+  exec.jobs = jobs.value_or(std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / exec.threads));
   exec.stop = &g_stopRequested;
   int rank = 0, size = 1;
   const bool mpi = app::mpiBuilt() && app::mpiLaunched();
@@ -150,7 +151,7 @@ int main(int argc, char** argv) {
     study->add_option("study", studyPath, "study file (YAML)")->required();
     study->add_option("-o,--output", outputDir, "output folder (default: results/<study file name>)");
     study->add_option("--jobs", jobs, "cases at a time on this machine (default: cores / --threads)")->check(CLI::Range(1, 4096));
-    study->add_option("--threads", threads, "worker threads of each case")->check(CLI::Range(1, 1024));
+    study->add_option("--threads", threads, "DEM threads of each case (default 1)")->check(CLI::Range(1, 256));
     study->add_flag("-q,--quiet", quiet, "no line per case");
   }
 

@@ -184,8 +184,10 @@ TEST(KilledRun, AtAnyInstantTheVisibleFileOpens) {
         dup2(devnull, 1);
         dup2(devnull, 2);
       }
-      execl(kCli.c_str(), kCli.c_str(), "run", scenario.c_str(), "-o", out.c_str(), "--flush-interval", "0.2", "-q",
-            static_cast<char*>(nullptr));
+      // 60 ms of the cut instead of 10: a run of a few seconds, so that it is still going at
+      // the last instant on a fast machine.
+      execl(kCli.c_str(), kCli.c_str(), "run", scenario.c_str(), "-o", out.c_str(), "--flush-interval", "0.2",
+            "--duration", "0.06", "--threads", "1", "-q", static_cast<char*>(nullptr));
       _exit(127);
     }
     std::string when;
