@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# The two targets of agridem sweep (docs/studies.md §7), on studies/charpy_bench.yaml (four
-# identical Charpy cases, 2 ms each):
+# The two targets of agridem sweep (docs/studies.md §8), on studies/charpy_bench.yaml (four
+# identical Charpy cases, 10 ms each: the scenario as it is):
 #   1. overhead per case: a sweep with --jobs 1 against the same four case files run one after
 #      the other by `agridem run` directly; (sweep - direct) / cases is what the study adds per
 #      case (validation, case files, table), beside each run's own start-up;
