@@ -149,23 +149,34 @@ AGRIDEM_HOT_CLONES uint64_t sphereHalf2(int coordinateCount, double dt, double* 
   return nonFinite;
 }
 
-/// Stage 1 for single spheres; as integrateHalf1. The straight loops in one part per thread
-/// (each coordinate's update is independent of the others: any split gives the same bits).
+/// The integrator's straight loops over [0, count) in one part per thread (each element's
+/// update is its own: any split gives the same bits): part(begin, end) returns its finite
+/// check; the parts' checks are OR-ed. `align`: the parts' boundaries (elements).
+template <class Part>
+uint64_t forEachIntegratorPart(const WorldState& s, int count, int align, Part&& part) {
+  const int parts = std::max(1, std::min(stageThreads(s, count / kIntegratorItemsPerWorkItem), count / kParticlesPerThreadPart));
+  uint64_t nonFinitePart[kMaxThreads] = {};
+  forEachChunk(parts, parts, [&](int p) {
+    int begin = 0, end = 0;
+    splitRange(count, parts, p, align, &begin, &end);
+    nonFinitePart[p] = part(begin, end);
+  });
+  uint64_t nonFinite = 0;
+  for (int p = 0; p < parts; ++p) nonFinite |= nonFinitePart[p];
+  return nonFinite;
+}
+
+/// Stage 1 for single spheres; as integrateHalf1.
 bool integrateSpheresHalf1(WorldState& s) {
   const int n = static_cast<int>(s.position.size());
-  const int parts = std::max(1, std::min(stageThreads(s, n / kIntegratorItemsPerWorkItem), n / kParticlesPerThreadPart));
-  uint64_t nonFinitePart[kMaxThreads] = {};
   const bool renormalise = (s.stepCount & 1023) == 0;
-  forEachChunk(parts, parts, [&](int part) {
-    int begin = 0, end = 0;
-    splitRange(n, parts, part, 8, &begin, &end);
+  return forEachIntegratorPart(s, n, 8, [&](int begin, int end) {
     const int k = 3 * begin;
-    nonFinitePart[part] = sphereHalf1(3 * (end - begin), s.dt, s.position.data()->data() + k,
-                                      s.velocity.data()->data() + k, s.angularMomentum.data()->data() + k,
-                                      s.angularVelocity.data()->data() + k, s.force.data()->data() + k,
-                                      s.torque.data()->data() + k, s.spherePos.data()->data() + k,
-                                      s.coordinateInvMass.data() + k, s.coordinateInvInertia.data() + k,
-                                      s.coordinateWeight.data() + k);
+    const uint64_t nonFinite =
+        sphereHalf1(3 * (end - begin), s.dt, s.position.data()->data() + k, s.velocity.data()->data() + k,
+                    s.angularMomentum.data()->data() + k, s.angularVelocity.data()->data() + k,
+                    s.force.data()->data() + k, s.torque.data()->data() + k, s.spherePos.data()->data() + k,
+                    s.coordinateInvMass.data() + k, s.coordinateInvInertia.data() + k, s.coordinateWeight.data() + k);
     // The orientation of a sphere does not enter its dynamics (output only): when tracked, the
     // series form of the turn where a sphere turns by less than 0.01 rad, else the exact
     // rotation; renormalised every 1024 steps against round-off drift.
@@ -177,10 +188,8 @@ bool integrateSpheresHalf1(WorldState& s) {
         for (int i = begin; i < end; ++i) s.orientation[i].normalize();
       }
     }
-  });
-  uint64_t nonFinite = 0;
-  for (int part = 0; part < parts; ++part) nonFinite |= nonFinitePart[part];
-  return nonFinite == 0;
+    return nonFinite;
+  }) == 0;
 }
 
 // Stage 1: first velocity half step, position and orientation update, sphere positions.
@@ -200,28 +209,18 @@ bool integrateHalf1(WorldState& s) {
   // loop sets their w to 0 L).
   std::vector<Vec3>& guess = s.clumpSpinGuess;
   for (size_t j = 0; j < s.clumpParticles.size(); ++j) guess[j] = s.angularVelocity[s.clumpParticles[j]];
-  const int parts = std::max(1, std::min(stageThreads(s, n / kIntegratorItemsPerWorkItem), n / kParticlesPerThreadPart));
-  uint64_t nonFinitePart[kMaxThreads] = {};
-  forEachChunk(parts, parts, [&](int part) {
-    int begin = 0, end = 0;
-    splitRange(n, parts, part, 8, &begin, &end);
+  const uint64_t nonFinite = forEachIntegratorPart(s, n, 8, [&](int begin, int end) {
     const int k = 3 * begin;
-    nonFinitePart[part] = particleHalf1(3 * (end - begin), s.dt, s.position.data()->data() + k,
-                                        s.velocity.data()->data() + k, s.angularMomentum.data()->data() + k,
-                                        s.angularVelocity.data()->data() + k, s.force.data()->data() + k,
-                                        s.torque.data()->data() + k, s.coordinateInvMass.data() + k,
-                                        s.coordinateInvInertia.data() + k, s.coordinateWeight.data() + k);
+    return particleHalf1(3 * (end - begin), s.dt, s.position.data()->data() + k, s.velocity.data()->data() + k,
+                         s.angularMomentum.data()->data() + k, s.angularVelocity.data()->data() + k,
+                         s.force.data()->data() + k, s.torque.data()->data() + k, s.coordinateInvMass.data() + k,
+                         s.coordinateInvInertia.data() + k, s.coordinateWeight.data() + k);
   });
   const bool finiteClumps = integrateClumpsHalf1(s, guess.data());
   // The orientation of a sphere does not enter its dynamics (output only): when tracked, the
   // exact rotation, renormalised every 1024 steps against round-off drift.
   const bool renormalise = (s.stepCount & 1023) == 0;
-  const int sphereCount = static_cast<int>(s.sphereParticles.size());
-  const int sphereParts =
-      std::max(1, std::min(stageThreads(s, sphereCount / kIntegratorItemsPerWorkItem), sphereCount / kParticlesPerThreadPart));
-  forEachChunk(sphereParts, sphereParts, [&](int part) {
-    int begin = 0, end = 0;
-    splitRange(sphereCount, sphereParts, part, 1, &begin, &end);
+  forEachIntegratorPart(s, static_cast<int>(s.sphereParticles.size()), 1, [&](int begin, int end) {
     for (int j = begin; j < end; ++j) {
       const int i = s.sphereParticles[j];
       s.spherePos[s.firstSphere[i]] = s.position[i];
@@ -230,9 +229,8 @@ bool integrateHalf1(WorldState& s) {
         if (renormalise) s.orientation[i].normalize();
       }
     }
+    return uint64_t{0};
   });
-  uint64_t nonFinite = 0;
-  for (int part = 0; part < parts; ++part) nonFinite |= nonFinitePart[part];
   return nonFinite == 0 && finiteClumps;
 }
 
@@ -241,19 +239,12 @@ bool integrateHalf1(WorldState& s) {
 // the clumps' angular velocity.
 bool integrateHalf2(WorldState& s) {
   const int n = static_cast<int>(s.position.size());
-  const int parts = std::max(1, std::min(stageThreads(s, n / kIntegratorItemsPerWorkItem), n / kParticlesPerThreadPart));
-  uint64_t nonFinitePart[kMaxThreads] = {};
-  forEachChunk(parts, parts, [&](int part) {
-    int begin = 0, end = 0;
-    splitRange(n, parts, part, 8, &begin, &end);
+  const uint64_t nonFinite = forEachIntegratorPart(s, n, 8, [&](int begin, int end) {
     const int k = 3 * begin;
-    nonFinitePart[part] = sphereHalf2(3 * (end - begin), s.dt, s.velocity.data()->data() + k,
-                                      s.angularMomentum.data()->data() + k, s.angularVelocity.data()->data() + k,
-                                      s.force.data()->data() + k, s.torque.data()->data() + k,
-                                      s.coordinateInvMass.data() + k, s.coordinateInvInertia.data() + k);
+    return sphereHalf2(3 * (end - begin), s.dt, s.velocity.data()->data() + k, s.angularMomentum.data()->data() + k,
+                       s.angularVelocity.data()->data() + k, s.force.data()->data() + k, s.torque.data()->data() + k,
+                       s.coordinateInvMass.data() + k, s.coordinateInvInertia.data() + k);
   });
-  uint64_t nonFinite = 0;
-  for (int part = 0; part < parts; ++part) nonFinite |= nonFinitePart[part];
   return nonFinite == 0 && integrateClumpsHalf2(s);
 }
 

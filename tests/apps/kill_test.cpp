@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "tests/apps/scratch_dir.h"
 #include "apps/output_h5.h"
 
 namespace app {
@@ -31,26 +32,7 @@ namespace fs = std::filesystem;
 const std::string kCli = AGRIDEM_CLI;
 const std::string kSource = AGRIDEM_SOURCE_DIR;
 
-// A folder of this test process alone (other builds' tests share the temporary folder),
-// emptied at the start and removed at the end.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name)
-      : m_path(fs::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()))) {
-    fs::remove_all(m_path);
-    fs::create_directories(m_path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(m_path, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const fs::path& path() const { return m_path; }
-
- private:
-  fs::path m_path;
-};
+using ScratchDir = agridem_test::ScratchDir;
 
 // Every dataset below `group` (recursively), by path, with its length along the first axis.
 void collectRows(H5::Group& group, const std::string& path, std::map<std::string, hsize_t>& rows) {

@@ -2,6 +2,7 @@
 // rows buffered and written in blocks, flushes on the clock only), summary.json with a nested
 // object, the curve CSV and the XDMF index. That a killed run leaves a readable file up to its
 // last flush is tested on the program itself (kill_test.cpp).
+#include "tests/apps/scratch_dir.h"
 #include "apps/output_files.h"
 #include "apps/output_h5.h"
 #include "apps/run_profile.h"
@@ -21,26 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A folder of this test process alone (other builds' tests share the temporary folder),
-// emptied at the start and removed at the end.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name)
-      : m_path(fs::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()))) {
-    fs::remove_all(m_path);
-    fs::create_directories(m_path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(m_path, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const fs::path& path() const { return m_path; }
-
- private:
-  fs::path m_path;
-};
+using ScratchDir = agridem_test::ScratchDir;
 
 std::string readText(const fs::path& p) {
   std::ifstream in(p);

@@ -20,6 +20,7 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/apps/scratch_dir.h"
 #include "apps/output_files.h"
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
@@ -56,25 +57,7 @@ Result runCli(const std::string& args, const fs::path& cwd = fs::current_path())
   return r;
 }
 
-// A folder of this test process alone, emptied at the start and removed at the end.
-class ScratchDir {
- public:
-  explicit ScratchDir(const std::string& name)
-      : m_path(fs::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()))) {
-    fs::remove_all(m_path);
-    fs::create_directories(m_path);
-  }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(m_path, ec);
-  }
-  ScratchDir(const ScratchDir&) = delete;
-  ScratchDir& operator=(const ScratchDir&) = delete;
-  const fs::path& path() const { return m_path; }
-
- private:
-  fs::path m_path;
-};
+using ScratchDir = agridem_test::ScratchDir;
 
 std::string readText(const fs::path& p) {
   std::ifstream in(p);
