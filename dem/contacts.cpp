@@ -342,10 +342,9 @@ void computePairForces(WorldState& s) {
     s.pairLoadTorqueOnJ.resize(pairCount);
     bool rolling = false;
     for (const MaterialPairParams& p : s.pairParams) rolling = rolling || p.rollingFriction > 0.0;
-    if (rolling) {
-      s.pairLoadRollingOnI.resize(pairCount);
-      s.pairLoadRollingOnJ.resize(pairCount);
-    }
+    // Sized even without rolling friction: the rows take the slots' addresses.
+    s.pairLoadRollingOnI.resize(pairCount);
+    s.pairLoadRollingOnJ.resize(pairCount);
     if (s.pairIncomingVersion != s.pairListVersion) {
       buildIncomingPairs(s);
       s.pairIncomingVersion = s.pairListVersion;
