@@ -40,3 +40,8 @@ target_compile_definitions(apps_mesh_report_test PRIVATE AGRIDEM_CLI="$<TARGET_F
 add_dependencies(apps_mesh_report_test agridem)
 # Every "model.md §N" in the project names a section of docs/model.md (reads the source tree).
 agridem_add_test(apps_model_citations_test SOURCES model_citations_test.cpp)
+if(AGRIDEM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # Under AddressSanitizer's instrumentation GCC 12 reports -Wmaybe-uninitialized inside
+  # libstdc++'s std::regex (a false positive); the plain build keeps the warning.
+  target_compile_options(apps_model_citations_test PRIVATE -Wno-maybe-uninitialized)
+endif()

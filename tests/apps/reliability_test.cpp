@@ -16,7 +16,6 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
-#include <regex>
 #include <sstream>
 #include <thread>
 
@@ -242,7 +241,11 @@ TEST(Status, AWriteErrorGivesTheSystemsReasonAndTheSummarySaysFailed) {
     const size_t p = text.find("interval: 20 ms");
     ASSERT_NE(p, std::string::npos);
     text.replace(p, 15, "interval: 0.1 ms");
-    text = std::regex_replace(text, std::regex("meshes/"), kSource + "/scenarios/meshes/");
+    // Every "meshes/" made absolute (a plain replace: std::regex trips GCC 12's
+    // maybe-uninitialized warning in the sanitizer build).
+    const std::string absolute = kSource + "/scenarios/meshes/";
+    for (size_t at = text.find("meshes/"); at != std::string::npos; at = text.find("meshes/", at + absolute.size()))
+      text.replace(at, 7, absolute);
     writeFile(scenario, text);
   }
   const pid_t pid = fork();
