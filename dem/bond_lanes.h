@@ -1,5 +1,5 @@
 // The vectorised bond kernels: one law a template, run lane by lane over the SoA rows of a
-// BondBlock so that GCC runs four or eight bonds at once. Inlined into processBondBlock
+// BondBlock so that GCC runs four or eight bonds at once. Inlined into computeBondBlockLanes
 // (dem/bond_stage.cpp), the only includer; see there for the gather and the scatter.
 #pragma once
 
