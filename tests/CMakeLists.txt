@@ -22,3 +22,5 @@ add_subdirectory(coupling)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
 endif()
+# pytest suite of python/agridem (needs the agridem program; skipped without Debian's modules).
+add_subdirectory(python)

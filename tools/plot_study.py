@@ -19,14 +19,16 @@ import os
 import re
 import sys
 
-try:
-    import matplotlib
+# A python3 without matplotlib starts the script again under Debian's, or says what to install.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+from agridem._modules import run_with_modules  # noqa: E402  (standard library only)
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-except ImportError:
-    sys.exit("plot_study.py needs matplotlib: install Debian's python3-matplotlib (tools/setup.sh) "
-             "and run it with /usr/bin/python3")
+run_with_modules(("matplotlib",), __file__, sys.argv[1:])
+
+import matplotlib  # noqa: E402
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
 
 # Columns of the table that are not the study's varied keys or outputs.
 FIXED = {"case", "status", "exit_code", "wall_time_s", "objective"}

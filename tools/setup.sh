@@ -8,7 +8,7 @@ packages=(
   libeigen3-dev libbullet-dev libassimp-dev libhdf5-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libbenchmark-dev
   libopenmpi-dev openmpi-bin libnlopt-cxx-dev
-  python3 python3-numpy python3-matplotlib python3-h5py
+  python3 python3-numpy python3-matplotlib python3-h5py python3-pandas python3-pytest
   time
 )
 

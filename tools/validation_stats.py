@@ -27,10 +27,17 @@ Needs Debian's python3-h5py and python3-numpy (layout: docs/output.md).
 import argparse
 import glob
 import os
+import sys
 from collections import Counter
 
-import h5py
-import numpy as np
+# A python3 without these modules starts the script again under Debian's, or says what to install.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+from agridem._modules import run_with_modules  # noqa: E402  (standard library only)
+
+run_with_modules(("h5py", "numpy"), __file__, sys.argv[1:])
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
 
 STUDY_SPEED = 3.47  # m/s, the study's impact speed (model.md §7)
 MODES = {1: "tension", 2: "compression", 3: "shear"}
