@@ -1,4 +1,4 @@
-# apps: the only place that sees YAML and HDF5 (style.md §4).
+# apps: the only place that sees YAML and HDF5 (docs/architecture.md).
 #   agridem_io  scenario loading (YAML -> ScenarioDef), output (HDF5, XDMF, JSON, CSV), runner
 #   agridem     the command-line program (CLI11)
 find_package(yaml-cpp REQUIRED)

@@ -19,7 +19,8 @@
 #      from the medians of the loop times.
 #
 # Environment:
-#   PEERS_DIR   the peers' folder (default: ../shared/peers beside the repository)
+#   PEERS_DIR   required: the folder of the peers' benchmark suite (its run_all.sh and inputs/;
+#               it is not part of this repository; docs/performance.md)
 #   BUILD_DIR   the current tree's bench build folder (default: <repo>/build-bench)
 #   STEPS       steps per run (default: 20000 for bonded and settle, 3000 for packed)
 #   REPEATS     runs per build and variant (default 7)
@@ -39,7 +40,7 @@ case "$CASE" in
   *) echo "usage: $0 <old-commit> [bonded|settle|packed]" >&2; exit 2 ;;
 esac
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-PEERS_DIR=${PEERS_DIR:-$REPO/../shared/peers}
+PEERS_DIR=${PEERS_DIR:-}
 BUILD_DIR=${BUILD_DIR:-$REPO/build-bench}
 STEPS=${STEPS:-$DEFAULT_STEPS}
 REPEATS=${REPEATS:-7}
@@ -48,6 +49,7 @@ JOBS=${JOBS:-2}
 say() { echo "ab: $*" >&2; }
 fail() { say "$*"; exit 1; }
 
+[ -n "$PEERS_DIR" ] || fail "PEERS_DIR is not set: set it to the folder of the peers' benchmark suite (run_all.sh and inputs/; docs/performance.md), e.g. PEERS_DIR=/path/to/peers"
 git -C "$REPO" rev-parse --verify --quiet "$OLD^{commit}" >/dev/null || fail "$OLD: not a commit of $REPO"
 [ -d "$PEERS_DIR/inputs" ] || fail "no inputs/ in PEERS_DIR=$PEERS_DIR (set PEERS_DIR to the peers' folder)"
 

@@ -7,7 +7,8 @@
 #   bench/stray_ratio.sh [program]     (default: build/bench/agridem_bench_case)
 #
 # Environment:
-#   PEERS_DIR   the peers' folder with inputs/ (default: ../shared/peers beside the repository)
+#   PEERS_DIR   required: the folder of the peers' benchmark suite (its run_all.sh and inputs/;
+#               it is not part of this repository; docs/performance.md)
 #   STEPS       steps per run (default 3000)
 #   REPEATS     runs per variant (default 5)
 #   STRAY_DEPTH where the stray starts, below the lowest sphere (unit: m; default 10)
@@ -20,12 +21,13 @@ set -euo pipefail
 
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 PROGRAM=${1:-$REPO/build/bench/agridem_bench_case}
-PEERS_DIR=${PEERS_DIR:-$REPO/../shared/peers}
+PEERS_DIR=${PEERS_DIR:-}
 STEPS=${STEPS:-3000}
 REPEATS=${REPEATS:-5}
 STRAY_DEPTH=${STRAY_DEPTH:-10}
 
 [ -x "$PROGRAM" ] || { echo "stray_ratio: $PROGRAM: not an executable (build the agridem_bench_case target)" >&2; exit 1; }
+[ -n "$PEERS_DIR" ] || { echo "stray_ratio: PEERS_DIR is not set: set it to the folder of the peers' benchmark suite (run_all.sh and inputs/; docs/performance.md), e.g. PEERS_DIR=/path/to/peers" >&2; exit 1; }
 [ -f "$PEERS_DIR/inputs/packed_atoms.txt" ] || { echo "stray_ratio: no inputs/packed_atoms.txt in PEERS_DIR=$PEERS_DIR" >&2; exit 1; }
 
 field() {  # field NAME LINE: the value of NAME=... in LINE

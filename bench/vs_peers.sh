@@ -19,7 +19,8 @@
 #      from the medians of the REPEATS loop times.
 #
 # Environment:
-#   PEERS_DIR   the peers' folder (default: ../shared/peers beside the repository)
+#   PEERS_DIR   required: the folder of the peers' benchmark suite (its run_all.sh and inputs/;
+#               it is not part of this repository; docs/performance.md)
 #   BUILD_DIR   agridem's bench build folder (default: <repo>/build-bench)
 #   REPEATS     runs per code (default 3)
 #   LIMIT_S     time limit of the whole run_all.sh call in seconds (default 600)
@@ -38,7 +39,7 @@ case "$CASE" in
 esac
 
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-PEERS_DIR=${PEERS_DIR:-$REPO/../shared/peers}
+PEERS_DIR=${PEERS_DIR:-}
 BUILD_DIR=${BUILD_DIR:-$REPO/build-bench}
 REPEATS=${REPEATS:-3}
 LIMIT_S=${LIMIT_S:-600}
@@ -47,6 +48,7 @@ JOBS=${JOBS:-2}
 say() { echo "vs_peers: $*" >&2; }
 fail() { say "$*"; exit 1; }
 
+[ -n "$PEERS_DIR" ] || fail "PEERS_DIR is not set: set it to the folder of the peers' benchmark suite (run_all.sh and inputs/; docs/performance.md), e.g. PEERS_DIR=/path/to/peers"
 [ -x "$PEERS_DIR/run_all.sh" ] || [ -f "$PEERS_DIR/run_all.sh" ] ||
   fail "no run_all.sh in PEERS_DIR=$PEERS_DIR (set PEERS_DIR to the peers' folder)"
 PEERS_DIR=$(cd "$PEERS_DIR" && pwd)

@@ -207,7 +207,7 @@ double bondCriticalTimeStep(const WorldState& s, int* limitingBond = nullptr);
 
 /// The 12x12 stiffness of a bond in its local frame (x along the bond), DOFs ordered
 /// (u_A, v_A, w_A, theta_xA, theta_yA, theta_zA, u_B, ..., theta_zB): the Timoshenko element
-/// matrix (with K[7,5] = -k3, the corrected sign; verification.md §0.4), or the parallel
+/// matrix (with K[7,5] = -k3, the sign corrected by Chen, Peng, Morrissey & Ooi 2022; docs/bonds.md), or the parallel
 /// bond's (shear acting at the contact point at fraction `contactFraction` of L from A).
 Eigen::Matrix<double, 12, 12> bondLocalStiffness(BondLaw law, const std::array<double, 6>& k,
                                                  double restLength, double contactFraction);

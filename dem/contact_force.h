@@ -1,6 +1,6 @@
 // Pure functions for one contact: Hertz-Mindlin (no slip) with damping from restitution,
 // Coulomb friction on a tangential spring kept in the current tangent plane, and EDEM's
-// rolling friction ("type A"). The formulas are model.md §4 and verification.md §0.1:
+// rolling friction ("type A"). The formulas are model.md §4 (docs/dem.md, "Contact law"):
 //
 //   1/E* = (1-nu_i^2)/E_i + (1-nu_j^2)/E_j        1/R* = 1/R_i + 1/R_j   1/m* = 1/m_i + 1/m_j
 //   1/G* = 2(2-nu_i)(1+nu_i)/E_i + 2(2-nu_j)(1+nu_j)/E_j
@@ -84,7 +84,7 @@ AGRIDEM_ALWAYS_INLINE void rotateShearIntoPlane(Vec3& shear, const Vec3& normal)
 /// pressure), not mu |F_n|. Why: over a whole impact the normal dashpot's impulse is zero
 /// (int gamma(d) v_n dt = int gamma(d) dd over a closed path in d), so int F_n,el dt is
 /// exactly the normal impulse (1 + e) m* v_n, and a sphere sliding throughout gets the
-/// tangential impulse mu (1 + e) m* v_n of rigid-body theory (verification.md §0.3, G4, G5).
+/// tangential impulse mu (1 + e) m* v_n of rigid-body theory (docs/verification.md, "The closed forms"; G4, G5).
 /// With mu |F_n| the dashpot's pull at the end of the contact (attractive force allowed)
 /// and its push at the start would add friction that has no contact pressure behind it.
 ///

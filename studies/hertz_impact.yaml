@@ -1,6 +1,6 @@
 # One elastic sphere strikes a steel floor (the tray's) head-on: the peak contact force is
 # Hertz's, F_max = 4/3 E* sqrt(R) d_max^(3/2) with d_max = (15 m v^2 / (16 E* sqrt(R)))^(2/5)
-# (docs/verification.md §0.2), so a study that varies the speed, the density or the modulus
+# (docs/verification.md, "The closed forms"), so a study that varies the speed, the density or the modulus
 # knows every case's answer. No gravity and no damping (restitution 1), so nothing else acts.
 # The base of studies/hertz_impact_sweep.yaml and hertz_impact_calibrate.yaml (docs/studies.md).
 name: hertz_impact

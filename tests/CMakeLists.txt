@@ -24,3 +24,5 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
 endif()
 # pytest suite of python/agridem (needs the agridem program; skipped without Debian's modules).
 add_subdirectory(python)
+# The project's files refer only to the project (reads the source tree).
+add_subdirectory(project)

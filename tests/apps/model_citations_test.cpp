@@ -88,7 +88,7 @@ TEST(ModelCitations, EverySectionCitedExists) {
 // The scan itself: a clause stops at the next document's name, ranges expand.
 TEST(ModelCitations, ScanReadsRangesAndStopsAtOtherDocuments) {
   const fs::path p = fs::path(testing::TempDir()) / ("model_citations_" + std::to_string(::getpid()) + ".md");
-  std::ofstream(p) << "see model.md §1-3, §5 and (model.md section 8)\nmodel.md §4 / verification.md §0.1\n";
+  std::ofstream(p) << "see model.md §1-3, §5 and (model.md section 8)\nmodel.md §4 / energy.md §6.1\n";
   std::vector<Citation> c;
   collect(p, c);
   fs::remove(p);

@@ -1,4 +1,4 @@
-// Smoke test over scenarios/: every file is checked and run for a few steps (style.md §10);
+// Smoke test over scenarios/: every file is checked and run for a few steps ;
 // a file that cannot run alone must be included by one that can (maize_internode.yaml).
 // And the short Charpy cut end to end: its summary.json has every key.
 #include <gtest/gtest.h>

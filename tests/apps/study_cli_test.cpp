@@ -83,7 +83,7 @@ std::string tableWithoutWallTimes(const fs::path& p) {
 
 // Hertz's elastic impact of studies/hertz_impact.yaml's sphere (R = 2.5 mm, E = 25 MPa,
 // nu = 0.25) on its steel floor (E = 210 GPa, nu = 0.3): F_max = 4/3 E* sqrt(R) d^(3/2),
-// d = (15 m v^2 / (16 E* sqrt(R)))^(2/5) (docs/verification.md §0.2).
+// d = (15 m v^2 / (16 E* sqrt(R)))^(2/5) (docs/verification.md, "The closed forms").
 double hertzPeakForce(double density, double speed) {
   const double radius = 2.5e-3;
   const double effYoungs = 1.0 / ((1.0 - 0.25 * 0.25) / 25e6 + (1.0 - 0.3 * 0.3) / 210e9);

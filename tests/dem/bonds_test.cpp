@@ -79,7 +79,7 @@ TEST(Bonds, StiffnessMatrixSymmetricWithRigidNullSpace) {
       EXPECT_LT((K * r).norm(), 1e-12 * K.norm() * L) << "rotation " << a;
     }
     if (law == BondLaw::TimoshenkoBeam) {
-      // The corrected sign of K[7,5] (verification.md §0.4): F_ay + F_by = 0 under theta_az.
+      // The corrected sign of K[7,5] (Chen, Peng, Morrissey & Ooi 2022; docs/bonds.md): F_ay + F_by = 0 under theta_az.
       EXPECT_EQ(K(7, 5), -k[2]);
       EXPECT_EQ(K(1, 5) + K(7, 5), 0.0);
       EXPECT_NEAR(k[3], 1e9 / 2.6 * M_PI * std::pow(kR, 4) / 2.0 / L, 1e-9);  // GJ/L = EI/(L(1+nu))

@@ -44,7 +44,7 @@ using test::tiledSquare;
 /// Time steps per closed-form elastic contact duration (verification.md asks for >= 100).
 constexpr double kStepsPerContact = 200.0;
 
-/// J0 = integral_0^1 dx / sqrt(1 - x^(5/2)): t_c = 2 J0 delta_max / v (verification.md §0.2).
+/// J0 = integral_0^1 dx / sqrt(1 - x^(5/2)): t_c = 2 J0 delta_max / v (docs/verification.md, "The closed forms").
 constexpr double kHertzJ0 = 1.47164;
 
 /// One sphere's material and restitution/friction against its partner (SI units).
@@ -59,7 +59,7 @@ struct SphereCase {
 
 double sphereMass(const SphereCase& c) { return 4.0 / 3.0 * M_PI * std::pow(c.radius, 3) * c.density; }
 
-/// Hertz's elastic impact (verification.md §0.2) for effective E*, R*, m* and approach speed v.
+/// Hertz's elastic impact (docs/verification.md, "The closed forms") for effective E*, R*, m* and approach speed v.
 struct HertzImpact {
   double maxOverlap = 0.0;   ///< delta_max = (15 m* v^2 / (16 E* sqrt(R*)))^(2/5) (unit: m)
   double maxForce = 0.0;     ///< F_max = 4/3 E* sqrt(R*) delta_max^(3/2) (unit: N)

@@ -1,6 +1,6 @@
 // Verification cases G4, G5 and G6 of docs/verification.md (Chung & Ooi 2011, Tests 4, 6
 // and 7): impacts with a tangential velocity or a spin, against rigid-body Coulomb theory
-// (verification.md §0.3, exact while the contact slides throughout) and against the paper's
+// (docs/verification.md, "The closed forms", exact while the contact slides throughout) and against the paper's
 // digitised curves in the sticking regime (Mindlin compliance). No gravity.
 //
 // Frame of every case: the plane is z = 0 with normal +z (or, for two spheres, the line of
@@ -47,7 +47,7 @@ struct SphereCase {
 
 double sphereMass(const SphereCase& c) { return 4.0 / 3.0 * M_PI * std::pow(c.radius, 3) * c.density; }
 
-/// Hertz contact time 2.8682 (m*^2 / (R* E*^2 v))^(1/5) (verification.md §0.2) (unit: s).
+/// Hertz contact time 2.8682 (m*^2 / (R* E*^2 v))^(1/5) (docs/verification.md, "The closed forms") (unit: s).
 double hertzContactTime(double effYoungs, double effRadius, double effMass, double speed) {
   return 2.8682 * std::pow(effMass * effMass / (effRadius * effYoungs * effYoungs * speed), 0.2);
 }
@@ -171,7 +171,7 @@ TEST(Verification, G4_ChungOoiTest4_ObliqueImpactSlidingRegime) {
   for (int k = 0; k <= 10; ++k) {
     const double thetaDeg = 35.0 + 5.0 * k, theta = thetaDeg * kDegree;
     const double vn = kSpeedG4 * std::cos(theta);
-    // §0.3: e_t = 1 - mu (1+e) / tan(theta); w' = 2.5 mu (1+e) v cos(theta) / R.
+    // Rigid-body Coulomb impact (docs/verification.md, "The closed forms"): e_t = 1 - mu (1+e) / tan(theta); w' = 2.5 mu (1+e) v cos(theta) / R.
     const double et = 1.0 - mu * (1.0 + e) / std::tan(theta);
     const double spin = 2.5 * mu * (1.0 + e) * vn / radius;
     const double angle = std::atan((et * kSpeedG4 * std::sin(theta) - radius * spin) / (e * vn)) / kDegree;
@@ -261,7 +261,7 @@ TEST(Verification, G5_ChungOoiTest6_SpinOnlySlidingRegime) {
   for (double t : {3.0, 4.0, 5.0, 7.0}) tans.push_back(t);
   for (double t : tans) {
     const double x = threshold / t;
-    const double beta = x - 1.0, tanRecoil = (t - threshold) / e;  // §0.3
+    const double beta = x - 1.0, tanRecoil = (t - threshold) / e;  // the rigid-body closed form
     const double vtAfter = -mu * (1.0 + e) * vn;                     // 0.12 m/s against the slip
     const SpinOutputs o = spinImpactG5(t);
     const double spinAfter = o.spinBefore - 2.5 * mu * (1.0 + e) * vn / kAlAlloyG5.radius;  // w0 - 3 rad/s
