@@ -284,6 +284,26 @@ class Frames(collections.abc.Sequence):
             raise ResultError(f"{self._result.path}: no {path} in this result")
         return self._result.file[path][:len(self)]
 
+    def trajectory(self, particle):
+        """DataFrame of one particle over the frames (`particle`: its row in result.particles):
+        time_s, x_m, y_m, z_m (centre of mass), vx_m_s, vy_m_s, vz_m_s. Reads that particle's
+        rows only."""
+        file = self._result.file
+        count = len(self._result.particles)
+        if not -count <= particle < count:
+            raise IndexError(f"particle {particle} of {count}")
+        particle %= count
+        columns = {"time_s": self.time}
+        for dataset, names in (("particle_position", ("x_m", "y_m", "z_m")),
+                               ("particle_velocity", ("vx_m_s", "vy_m_s", "vz_m_s"))):
+            path = f"/frames/{dataset}"
+            if path not in file:
+                raise ResultError(f"{self._result.path}: no {path}: this result has no particle states in its "
+                                  f"frames (docs/scenarios.md, output.particles)")
+            values = file[path][:len(self), particle, :]
+            columns.update({name: values[:, i] for i, name in enumerate(names)})
+        return pd.DataFrame(columns)
+
     def __repr__(self):
         span = f", t = {self.time[0]:g} .. {self.time[-1]:g} s" if len(self) else ""
         return f"<agridem.Frames: {len(self)}{span}>"

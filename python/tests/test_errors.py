@@ -8,8 +8,9 @@ import h5py
 import pytest
 
 import agridem
+import agridem.plots
 from agridem import _modules
-from conftest import REPO
+from conftest import REPO, run_agridem
 
 
 def test_missing_path(tmp_path):
@@ -95,3 +96,18 @@ def test_script_start_names_missing_modules(monkeypatch, capsys):
     assert "cannot import agridem_no_such_module:" in message and "numpy" not in message.split(":")[1]
     assert "apt-get install python3-agridem_no_such_module" in message
     _modules.run_with_modules(("numpy", "h5py"), "tools/some_script.py", [])  # all there: returns
+
+
+def test_result_without_particle_and_bond_states(tmp_path):
+    # The demo with output.particles and output.bonds off: frames hold the meshes only.
+    scenario = tmp_path / "no_states.yaml"
+    scenario.write_text(f"name: no_states\ninclude: {os.path.join(REPO, 'scenarios', 'demo_settle.yaml')}\n"
+                        "solver: {duration: 0.01 s}\noutput: {interval: 5 ms, particles: false, bonds: false}\n")
+    with agridem.load(run_agridem(str(scenario), tmp_path / "out")) as result:
+        assert len(result.frames) == 3 and len(result.particles) == 288
+        with pytest.raises(agridem.ResultError, match="no particle states in its frames"):
+            result.frames[-1].position
+        with pytest.raises(agridem.ResultError, match="no bond states in its frames"):
+            result.frames[-1].bond_intact
+        assert result.frames[-1].body_vertices("tray").shape == result.bodies["tray"].vertices.shape
+        assert len(agridem.plots.frame(result).collections) == 1  # the tray's triangles alone

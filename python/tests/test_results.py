@@ -150,6 +150,22 @@ def test_frame_arrays(cut):
     np.testing.assert_array_equal(table[["x_m", "y_m", "z_m"]].to_numpy(), last.position)
 
 
+def test_trajectory_of_a_particle(cut):
+    # The particle that moved most by the last frame (the blade pushed it), over every frame.
+    moved = np.linalg.norm(cut.frames[-1].position - cut.frames[0].position, axis=1)
+    k = int(np.argmax(moved))
+    path = cut.frames.trajectory(k)
+    assert list(path.columns) == ["time_s", "x_m", "y_m", "z_m", "vx_m_s", "vy_m_s", "vz_m_s"]
+    np.testing.assert_array_equal(path["time_s"], cut.frames.time)
+    for f in cut.frames:
+        np.testing.assert_array_equal(path.loc[f.index, ["x_m", "y_m", "z_m"]].to_numpy(float), f.position[k])
+        np.testing.assert_array_equal(path.loc[f.index, ["vx_m_s", "vy_m_s", "vz_m_s"]].to_numpy(float),
+                                      f.velocity[k])
+    assert moved[k] > 1e-4  # the cut moved it by more than 0.1 mm: the rows differ
+    with pytest.raises(IndexError):
+        cut.frames.trajectory(len(cut.particles))
+
+
 def test_bodies_of_the_scenario(cut):
     assert {name: body.motion for name, body in cut.bodies.items()} == CUT_BODIES
     for body in cut.bodies.values():
