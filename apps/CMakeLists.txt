@@ -16,6 +16,13 @@ add_library(agridem_io
   run_values.cpp
   run_profile.cpp
   runner.cpp
+  run_prepare.cpp
+  run_output.cpp
+  run_measure.cpp
+  run_loop.cpp
+  run_finish.cpp
+  progress.cpp
+  stop_signal.cpp
   mesh_report.cpp
   study.cpp
   study_h5.cpp

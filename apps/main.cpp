@@ -26,22 +26,11 @@
 #include "apps/output_h5.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
+#include "apps/stop_signal.h"
 #include "apps/study_run.h"
 #include "apps/units.h"
 
 namespace {
-
-// Set by SIGINT / SIGTERM, read by the step loop between steps.
-std::atomic<bool> g_stopRequested{false};
-
-extern "C" void onStopSignal(int) {
-  // A second Ctrl-C (or SIGTERM) ends the program at once, but removes the temporary files
-  // first (unlink and _exit are async-signal-safe): the folder keeps only whole files.
-  if (g_stopRequested.exchange(true)) {
-    app::removeTemporaryFilesNow();
-    _exit(app::kExitInterrupted);
-  }
-}
 
 void printProblems(const app::ScenarioError& e) {
   for (const std::string& p : e.problems()) std::cerr << p << "\n";
@@ -64,14 +53,13 @@ int runStudy(bool calibration, const std::string& studyPath, const std::string& 
                  "libopenmpi-dev and openmpi-bin, e.g. with tools/setup.sh, and build again); on one machine use --jobs N\n";
     return app::kExitUsage;
   }
-  std::signal(SIGINT, onStopSignal);
-  std::signal(SIGTERM, onStopSignal);
+  app::installStopSignals();
   app::ExecOptions exec;
   exec.program = app::selfProgram();
   // A case's DEM threads: one unless asked (the cases themselves fill the cores).
   exec.threads = threads > 0 ? threads : 1;
   exec.jobs = jobs.value_or(std::max(1, static_cast<int>(std::thread::hardware_concurrency()) / exec.threads));
-  exec.stop = &g_stopRequested;
+  exec.stop = &app::stopRequestFlag();
   int rank = 0, size = 1;
   const bool mpi = app::mpiBuilt() && app::mpiLaunched();
   if (mpi) std::tie(rank, size) = app::mpiStart(&argc, &argv);
@@ -93,7 +81,7 @@ int runStudy(bool calibration, const std::string& studyPath, const std::string& 
   app::StudyRunOptions options;
   options.outputDir = outputDir.empty() ? (std::filesystem::path("results") / std::filesystem::path(studyPath).stem()).string() : outputDir;
   options.quiet = quiet;
-  options.stop = &g_stopRequested;
+  options.stop = &app::stopRequestFlag();
   return calibration ? app::runCalibrate(study, *executor, options) : app::runSweep(study, *executor, options);
 }
 
@@ -190,6 +178,9 @@ int main(int argc, char** argv) {
       return app::kExitOk;
     }
     if (*run) {
+      // Ctrl-C while the scenario is read and built ends at once (nothing written yet).
+      app::installStopSignals();
+      app::setStopEndsProgram(true);
       const app::ScenarioDef def = app::loadScenario(scenarioPath);
       app::RunOptions opt;
       opt.outputDir = outputDir;
@@ -203,9 +194,7 @@ int main(int argc, char** argv) {
       opt.flushInterval = flushInterval;
       opt.printProfile = profile;
       opt.progressOnTerminal = isatty(STDERR_FILENO) != 0;
-      opt.stopRequested = &g_stopRequested;
-      std::signal(SIGINT, onStopSignal);
-      std::signal(SIGTERM, onStopSignal);
+      opt.stopRequested = &app::stopRequestFlag();
       const app::RunReport r = app::runScenario(def, opt);
       std::cerr << r.message << "\n";
       if (!r.outputDir.empty()) std::cerr << "output: " << r.outputDir << "\n";

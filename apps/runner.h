@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <iosfwd>
 #include <optional>
 #include <string>
@@ -11,6 +12,10 @@
 
 #include "apps/output_h5.h"
 #include "apps/scenario.h"
+
+namespace coupling {
+class Simulation;
+}
 
 namespace app {
 
@@ -39,7 +44,13 @@ struct RunOptions {
   double flushInterval = kDefaultFlushInterval;
   bool printProfile = false;                  ///< the profile table (run_profile.h) at the end
   std::ostream* log = nullptr;                ///< progress and messages; nullptr: std::cerr
-  const std::atomic<bool>* stopRequested = nullptr;  ///< checked between steps
+  /// Checked between the stages of the set-up and before every step: a run asked to stop ends
+  /// with status `interrupted` (or, in its set-up, with nothing written).
+  const std::atomic<bool>* stopRequested = nullptr;
+  /// For tests only (no command-line option sets it): called after every step, before the
+  /// state is watched and measured, with the simulation to alter (e.g. a NaN put into a wall's
+  /// wrench to see the watch stop the run).
+  std::function<void(coupling::Simulation&)> afterStep;
 };
 
 /// What a run did.

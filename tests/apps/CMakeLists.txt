@@ -45,3 +45,12 @@ if(AGRIDEM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # libstdc++'s std::regex (a false positive); the plain build keeps the warning.
   target_compile_options(apps_model_citations_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+# The progress line's rate against synthetic timings, its lines, the output schedule (instant).
+agridem_add_test(apps_progress_test SOURCES progress_test.cpp LIBS agridem_io)
+# SIGTERM honoured within a second in the set-up and the step loop; a pipe's progress lines
+# (runs the program; a few seconds).
+agridem_add_test(apps_stop_test SOURCES stop_test.cpp LIBS agridem_io)
+target_compile_definitions(apps_stop_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+add_dependencies(apps_stop_test agridem)
+# A NaN or infinity put into a wall, a bond or the ledger stops a whole run failed (in-process, a second).
+agridem_add_test(apps_watch_run_test SOURCES watch_run_test.cpp LIBS agridem_io)
