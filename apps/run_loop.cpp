@@ -68,17 +68,7 @@ void stepUntilTheEnd(RunState& run, ProgressReporter* progress, std::chrono::ste
     ++steps;
     if (run.options.afterStep) run.options.afterStep(sim);
     const double t = sim.time();
-    // A step that left a non-finite body or wall is not measured: the figures of the summary
-    // stay those of the last finite state.
-    const bool goesOn = stepStatus == dem::kStepOk ||
-                        (stepStatus == dem::kStepLargeOverlap && def.solver.continueOnLargeOverlap);
-    if (goesOn) run.nonFinite = findNonFiniteBodyOrWall(mach, world);
-    if (!run.nonFinite.empty()) {
-      endNonFinite(run, t);
-      writeOutput(run, true);
-      return;
-    }
-    if ((stepStatus & dem::kStepNonFinite) == 0) {
+    {
       const ScopedTimer timer(run.timers.measurements);
       measureStep(run);
       // Large overlaps alone may be allowed (solver.large_overlap: warn): counted, warned once.
@@ -89,6 +79,12 @@ void stepUntilTheEnd(RunState& run, ProgressReporter* progress, std::chrono::ste
         ++run.measured.largeOverlapSteps;
         stepStatus = dem::kStepOk;
       }
+    }
+    if (stepStatus == dem::kStepOk) run.nonFinite = findNonFiniteBodyOrWall(mach, world);
+    if (!run.nonFinite.empty()) {
+      endNonFinite(run, t);
+      writeOutput(run, true);
+      return;
     }
     if (stepStatus != dem::kStepOk) {
       endNumerical(run, t, sim.statusMessage());

@@ -73,6 +73,22 @@ bool waitFor(const fs::path& path) {
   return fs::exists(path);
 }
 
+// Whether process `pid` has a handler for `signal` (Linux: the SigCgt mask of /proc/PID/status).
+bool catches(pid_t pid, int signal) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("SigCgt:", 0) == 0) return ((std::stoull(line.substr(7), nullptr, 16) >> (signal - 1)) & 1u) != 0;
+  return false;
+}
+
+// Waits (at most 30 s) until `pid` handles `signal`: the program has started and installed its
+// handlers, however slowly it loads its libraries.
+bool waitUntilCatching(pid_t pid, int signal) {
+  const auto deadline = Clock::now() + std::chrono::seconds(30);
+  while (!catches(pid, signal) && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return catches(pid, signal);
+}
+
 // Sends `signal` and waits for the child: its exit code (-1 if it died of a signal) and the
 // seconds it took to end after the signal.
 std::pair<int, double> stopAndWait(pid_t pid, int signal) {
@@ -136,7 +152,8 @@ TEST(Stop, SigtermInTheSetUpEndsAtOnceAndWritesNothing) {
   writeFile(scratch.path() / "big.yaml", text);
   const pid_t pid = startRun({(scratch.path() / "big.yaml").string(), "-o", out.string()}, scratch.path() / "log.txt");
   ASSERT_GT(pid, 0);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  ASSERT_TRUE(waitUntilCatching(pid, SIGTERM));
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // into reading and building
   ASSERT_FALSE(fs::exists(out)) << "the set-up ended before the signal: make the specimen larger";
   const auto [code, seconds] = stopAndWait(pid, SIGTERM);
   const std::string log = readText(scratch.path() / "log.txt");

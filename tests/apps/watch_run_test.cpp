@@ -1,7 +1,7 @@
 // Every number watched, in a whole run (docs/output.md, "The status"): a NaN or an infinity put
 // into a wall's wrench, a bond's load or a ledger term at a known step (RunOptions::afterStep)
 // stops the run `failed`, exit code 4, naming what and when; the summary and the result file
-// say the same, and the figures measured are those of the last finite state.
+// say the same, and the figures the poison did not reach stay numbers.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,7 +38,8 @@ std::string readText(const fs::path& p) {
 
 // Two bonded spheres resting on the demo's steel tray (a DEM wall; the contact dissipates, so the
 // ledger's relative residual is defined), 10 us steps, a row every 10 steps.
-ScenarioDef bondedPair(const fs::path& dir) {
+// `test`: an optional test block (YAML flow mapping).
+ScenarioDef bondedPair(const fs::path& dir, const std::string& test = "") {
   const fs::path file = dir / "bonded_pair.yaml";
   std::ofstream(file) << R"(name: bonded_pair
 materials:
@@ -58,7 +59,7 @@ parts:
   tray: {mesh: )" + kSource + R"(/scenarios/meshes/tray.stl, unit: mm, material: steel, motion: static}
 solver: {time_step: 10 us, duration: 5 ms}
 output: {interval: 1 ms, series_interval: 0.1 ms}
-)";
+)" << (test.empty() ? "" : "test: " + test + "\n");
   return loadScenario(file.string());
 }
 
@@ -71,9 +72,10 @@ struct Outcome {
 };
 
 // Runs the pair with `poison` applied after every step from kPoisonStep on.
-Outcome runPoisoned(const std::string& name, const std::function<void(coupling::Simulation&)>& poison) {
+Outcome runPoisoned(const std::string& name, const std::function<void(coupling::Simulation&)>& poison,
+                    const std::string& test = "") {
   const agridem_test::ScratchDir scratch("agridem_watch_" + name);
-  const ScenarioDef def = bondedPair(scratch.path());
+  const ScenarioDef def = bondedPair(scratch.path(), test);
   Outcome out;
   RunOptions opt;
   opt.outputDir = (scratch.path() / "out").string();
@@ -118,6 +120,8 @@ TEST(WatchRun, AWallWithANonFiniteWrenchStopsTheRunAtThatStep) {
   EXPECT_EQ(o.lastStep, kPoisonStep);  // checked after every step
   expectFailedWith(o, "wall 0: force of the particles = (");
   EXPECT_NE(o.report.status.find(", nan, "), std::string::npos) << o.report.status;
+  // The ledger stayed finite (a wall's wrench is not one of its terms): every figure a number.
+  EXPECT_EQ(o.summary.find("null"), std::string::npos) << o.summary;
 }
 
 TEST(WatchRun, ABondWithANonFiniteLoadStopsTheRunAtTheNextRow) {
@@ -129,6 +133,7 @@ TEST(WatchRun, ABondWithANonFiniteLoadStopsTheRunAtTheNextRow) {
   EXPECT_EQ(o.lastStep, 30);
   expectFailedWith(o, "bond 0 (particles 0 and 1): force on A = (");
   EXPECT_NE(o.report.status.find("inf) N m, strain energy = "), std::string::npos) << o.report.status;
+  EXPECT_EQ(o.summary.find("null"), std::string::npos) << o.summary;
 }
 
 TEST(WatchRun, ANonFiniteLedgerTermStopsTheRunAtTheNextRow) {
@@ -137,6 +142,8 @@ TEST(WatchRun, ANonFiniteLedgerTermStopsTheRunAtTheNextRow) {
   });
   EXPECT_EQ(o.lastStep, 30);
   expectFailedWith(o, "energy ledger: dissipated_friction = inf J");
+  // The ledger's own figure is not finite, and says so (null) beside status failed.
+  EXPECT_NE(o.summary.find("\"energy_residual_relative\": null"), std::string::npos) << o.summary;
 }
 
 TEST(WatchRun, WithoutPoisonTheSameRunCompletes) {
