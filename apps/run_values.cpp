@@ -32,8 +32,12 @@ std::string motionName(machine::MotionType m) {
   return "";
 }
 
+constexpr double kLongestDuration = 999999.0 * 3600.0;  // (unit: s)
+
 std::string formatDuration(double seconds) {
   if (!std::isfinite(seconds) || seconds < 0) return "--:--:--";
+  // A rate near zero gives times no integer holds (and no one waits for): said, not converted.
+  if (seconds >= kLongestDuration) return "> 999999 h";
   const long long s = static_cast<long long>(seconds + 0.5);
   char buf[32];
   std::snprintf(buf, sizeof buf, "%02lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);

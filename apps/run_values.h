@@ -20,7 +20,7 @@ std::vector<double> ledgerValues(const coupling::EnergyLedger& l);
 /// "static", "kinematic" or "dynamic".
 std::string motionName(machine::MotionType m);
 
-/// hh:mm:ss of `seconds`; "--:--:--" when not finite or negative.
+/// hh:mm:ss of `seconds`; "--:--:--" when not finite or negative, "> 999999 h" from 999999 h on.
 std::string formatDuration(double seconds);
 
 /// Linear interpolation of column 1 at column 0 = target on the curve; NaN if never reached.

@@ -8,6 +8,7 @@
 
 #include "apps/output_schedule.h"
 #include "apps/progress.h"
+#include "apps/run_values.h"
 
 namespace app {
 namespace {
@@ -87,6 +88,16 @@ TEST(ProgressLine, SaysHundredPercentOnlyAtTheEnd) {
             "displacement reached)");
   EXPECT_EQ(formatProgressEnd(end, 55.0, false, "interrupted"),
             "t = 1.2500 / 2.0000 s | 62 % | 36500 steps/s | took 00:00:55 | bonds broken 3 | interrupted");
+}
+
+TEST(ProgressLine, DurationsOfAnySize) {
+  EXPECT_EQ(formatDuration(0.4), "00:00:00");
+  EXPECT_EQ(formatDuration(3723.0), "01:02:03");
+  EXPECT_EQ(formatDuration(-1.0), "--:--:--");
+  EXPECT_EQ(formatDuration(std::nan("")), "--:--:--");
+  // A rate of nearly nothing: 1e300 s left is said, not cast to an integer.
+  EXPECT_EQ(formatDuration(1e300), "> 999999 h");
+  EXPECT_EQ(formatDuration(999998.0 * 3600.0), "999998:00:00");
 }
 
 TEST(ProgressReporter, InAPipeAStartLineALineEveryTenSecondsAndAnEndLine) {
