@@ -16,6 +16,8 @@ add_library(agridem_io
   run_values.cpp
   run_profile.cpp
   runner.cpp
+  mesh_distance.cpp
+  setup_check.cpp
   mesh_report.cpp
   study.cpp
   study_h5.cpp

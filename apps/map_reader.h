@@ -53,9 +53,12 @@ inline const Range kNonNegative{0.0, kInf, false, true};
 
 inline std::string location(const YamlNode& n) { return n.file + ":" + std::to_string(n.line); }
 
-// Collects problems, in order.
+// Collects problems, in order; and where each key found was written, and the bare numbers
+// given for lengths, speeds and forces (ScenarioDef::keyRefs, bareNumbers).
 struct Problems {
   std::vector<std::string> list;
+  std::vector<SourceRef> keys;
+  std::vector<std::string> bareNumbers;
   void add(const YamlNode& at, const std::string& path, const std::string& rule) {
     list.push_back(location(at) + ": " + path + ": " + rule);
   }
@@ -76,7 +79,9 @@ class MapReader {
   // The child of `key`, or nullptr; marks the key as known.
   const YamlNode* get(const std::string& key) {
     m_known.push_back(key);
-    return m_node.find(key);
+    const YamlNode* n = m_node.find(key);
+    if (n != nullptr) m_problems.keys.push_back(SourceRef{n->file, n->line, keyPath(key)});
+    return n;
   }
   // The child of `key`; a missing key is a problem.
   const YamlNode* require(const std::string& key) {
@@ -111,7 +116,19 @@ class MapReader {
       m_problems.addValue(n, path, range.text());
       return std::nullopt;
     }
+    noteBareNumber(n, path, d, *v);
     return v;
+  }
+
+  // A bare number (no unit) for a length, speed or force: recorded with how it was read (SI).
+  void noteBareNumber(const YamlNode& n, const std::string& path, const Dimension& d, double value) {
+    const char* unit = d == dim::kLength ? "m" : d == dim::kSpeed ? "m/s" : d == dim::kForce ? "N" : nullptr;
+    if (unit == nullptr || value == 0.0) return;
+    const QuantityParse q = parseQuantity(n.scalar);
+    if (!q.quantity || q.quantity->hadUnit) return;
+    std::ostringstream s;
+    s << location(n) << ": " << path << " = " << n.scalar << ": no unit: read as " << value << " " << unit;
+    m_problems.bareNumbers.push_back(s.str());
   }
 
   std::optional<dem::Vec3> vec3(const std::string& key, const Dimension& d, bool required) {

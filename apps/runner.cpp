@@ -19,6 +19,7 @@
 #include "apps/output_h5.h"
 #include "apps/run_profile.h"
 #include "apps/run_values.h"
+#include "apps/setup_check.h"
 #include "apps/state_watch.h"
 #include "coupling/simulation.h"
 #include "dem/dem.h"
@@ -328,7 +329,24 @@ std::unique_ptr<coupling::Simulation> build(const ScenarioDef& def, const Prepar
   }
 }
 
+// The set-up check (apps/setup_check.h) of the built scenario, with the run's overrides.
+SetupFindings checkBuiltSetup(const ScenarioDef& def, const Prepared& p, const coupling::Simulation& sim,
+                              const RunOptions* options) {
+  SetupRunParams params;
+  params.demTimeStep = sim.demTimeStep();
+  params.machineTimeStep = sim.machineTimeStep();
+  params.duration = options && options->duration ? *options->duration : def.solver.duration;
+  params.speedup = p.speedup;
+  return checkSetup(def, sim.world(), sim.machine(), params);
+}
+
 }  // namespace
+
+SetupFindings checkScenarioSetup(const ScenarioDef& def) {
+  const Prepared p = prepare(def, nullptr);
+  const std::unique_ptr<coupling::Simulation> sim = build(def, p);
+  return checkBuiltSetup(def, p, *sim, nullptr);
+}
 
 std::vector<std::string> summaryKeys(TestKind kind) {
   std::vector<std::string> keys = {"scenario", "status", "steps", "simulated_time_s", "wall_time_s",
@@ -357,6 +375,8 @@ std::string checkScenario(const ScenarioDef& def) {
   const Prepared p = prepare(def, nullptr);
   const std::unique_ptr<coupling::Simulation> sim = build(def, p);
   const dem::World& w = sim->world();
+  const SetupFindings setup = checkBuiltSetup(def, p, *sim, nullptr);
+  if (!setup.errors.empty()) throw ScenarioError(setup.errors);
   std::ostringstream out;
   out << def.file << ": valid\n";
   out << "  scenario:  " << def.name << "\n";
@@ -371,6 +391,8 @@ std::string checkScenario(const ScenarioDef& def) {
   out << "\n  time step: " << w.timeStep() << " s\n";
   for (const std::string& n : p.notes) out << "  " << n << "\n";
   for (const std::string& warning : w.warnings()) out << "  warning: " << warning << "\n";
+  for (const std::string& n : setup.notes) out << "  " << n << "\n";
+  for (const std::string& warning : setup.warnings) out << "  warning: " << warning << "\n";
   return out.str();
 }
 
@@ -379,6 +401,10 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   // 1. Build everything; invalid input throws before any output exists.
   const Prepared prep = prepare(def, &options);
   std::unique_ptr<coupling::Simulation> sim = build(def, prep);
+  const SetupFindings setup = checkBuiltSetup(def, prep, *sim, &options);
+  if (!setup.errors.empty()) throw ScenarioError(setup.errors);
+  for (const std::string& n : setup.notes) log << n << "\n";
+  for (const std::string& warning : setup.warnings) log << "warning: " << warning << "\n";
   const dem::World& world = sim->world();
   const machine::Machine& mach = sim->machine();
   const double duration = options.duration.value_or(def.solver.duration);

@@ -11,6 +11,7 @@
 
 #include "apps/output_h5.h"
 #include "apps/scenario.h"
+#include "apps/setup_check.h"
 
 namespace app {
 
@@ -57,6 +58,11 @@ struct RunReport {
 /// Builds the World and the Machine (so the DEM's and the machine's own checks run too).
 /// Throws ScenarioError (all problems) on invalid input.
 std::string checkScenario(const ScenarioDef& def);
+
+/// Builds the World and the Machine and runs the set-up check (apps/setup_check.h) on them;
+/// returns its findings, errors included (for `agridem preview`). Throws ScenarioError on
+/// input that cannot be built.
+SetupFindings checkScenarioSetup(const ScenarioDef& def);
 
 /// Runs the scenario. Invalid input (found while building) throws ScenarioError before any
 /// output exists; everything after that is reported in RunReport::exitCode, which agrees with

@@ -177,6 +177,9 @@ struct SolverSpec {
   /// false (default) stops the run; true counts it, warns once and goes on (soft materials
   /// such as the study's pith, G = 1 MPa, reach such overlaps under loads of a few newtons).
   bool continueOnLargeOverlap = false;
+  /// Smallest distance a moving part may come to any other part over the run's motion (unit: m;
+  /// the set-up check, apps/setup_check.h): rigid parts do not see each other.
+  double minClearance = 0.5e-3;
 };
 
 /// Output settings.
@@ -204,6 +207,12 @@ struct ScenarioDef {
   SolverSpec solver;
   OutputSpec output;
   TestSpec test;
+  /// Where every key given was written (SourceRef::path the key path, e.g. "output.interval",
+  /// "parts.tool.velocity[2]"), for messages after loading (apps/setup_check.h).
+  std::vector<SourceRef> keyRefs;
+  /// Bare numbers (no unit) given for a length, speed or force, each as
+  /// `file:line: key = text: no unit: read as <value> <SI unit>` (warned by the set-up check).
+  std::vector<std::string> bareNumbers;
 
   /// Index of a material / template / part by name, or -1.
   int materialIndex(const std::string& n) const;

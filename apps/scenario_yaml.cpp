@@ -102,6 +102,8 @@ class ScenarioParser {
       return lineKey(a) < lineKey(b);
     });
     problems = m_problems.list;
+    m_def.keyRefs = m_problems.keys;
+    m_def.bareNumbers = m_problems.bareNumbers;
     return m_def;
   }
 
@@ -414,6 +416,7 @@ class ScenarioParser {
     s.expectedImpactSpeed = r.quantity("expected_impact_speed", dim::kSpeed, kPositive, s.expectedImpactSpeed);
     s.loadingSpeedup = r.quantity("loading_speedup", dim::kDimensionless, Range{1.0, 1e6, false, false}, 1.0);
     s.continueOnLargeOverlap = r.choice("large_overlap", {"stop", "warn"}, false).value_or("stop") == "warn";
+    s.minClearance = r.quantity("min_clearance", dim::kLength, kNonNegative, s.minClearance);
     r.finish();
   }
 
