@@ -18,6 +18,7 @@ add_library(agridem_io
   runner.cpp
   mesh_distance.cpp
   setup_check.cpp
+  preview.cpp
   mesh_report.cpp
   study.cpp
   study_h5.cpp
@@ -33,6 +34,9 @@ target_link_libraries(agridem_io
 target_include_directories(agridem_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(agridem_io PRIVATE ${HDF5_DEFINITIONS})
 agridem_set_warnings(agridem_io)
+# agridem preview runs the project's drawing tool from the source tree.
+set_source_files_properties(preview.cpp PROPERTIES
+  COMPILE_DEFINITIONS "AGRIDEM_PREVIEW_TOOL=\"${PROJECT_SOURCE_DIR}/tools/preview.py\"")
 
 # Parameter studies across machines (agridem sweep under mpirun) and calibration (NLopt): built
 # when Debian's libopenmpi-dev and libnlopt-cxx-dev are found (tools/setup.sh installs them);

@@ -2,6 +2,7 @@
 //   agridem run SCENARIO [-o DIR [--overwrite]] [--threads N] [--speedup X | --real-rate] [--steps N]
 //               [--duration T] [--flush-interval S] [--profile] [-q]
 //   agridem check SCENARIO
+//   agridem preview SCENARIO -o setup.png
 //   agridem mesh FILE [--unit mm] [--density "7850 kg/m^3"]
 //   agridem info RESULT.h5
 //   agridem sweep STUDY [-o DIR] [--jobs N] [--threads N] [-q]       (also under mpirun)
@@ -24,6 +25,7 @@
 #include "apps/mesh_report.h"
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
+#include "apps/preview.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
 #include "apps/study_run.h"
@@ -133,6 +135,11 @@ int main(int argc, char** argv) {
   CLI::App* check = cli.add_subcommand("check", "validate a scenario without running it");
   check->add_option("scenario", scenarioPath, "scenario file (YAML)")->required();
 
+  std::string previewPath;
+  CLI::App* preview = cli.add_subcommand("preview", "draw the parts and the specimen at the start into a PNG");
+  preview->add_option("scenario", scenarioPath, "scenario file (YAML)")->required();
+  preview->add_option("-o,--output", previewPath, "PNG file to write")->required();
+
   CLI::App* mesh = cli.add_subcommand("mesh", "show what a CAD mesh looks like to agridem");
   mesh->add_option("file", meshPath, "mesh file (STL, OBJ, PLY, glTF, ...)")->required();
   mesh->add_option("--unit", unitText,
@@ -169,6 +176,7 @@ int main(int argc, char** argv) {
       std::cout << app::checkScenario(def);
       return app::kExitOk;
     }
+    if (*preview) return app::previewScenario(app::loadScenario(scenarioPath), previewPath, std::cerr);
     if (*mesh) {
       // Bad values are named with the option, the value and the rule, as scenario values are.
       std::string error;

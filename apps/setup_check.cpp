@@ -185,7 +185,7 @@ class SetupChecker {
         ok = false;
       } else {
         const double wall = steps * std::max(1, m_world.particleCount()) * kSecondsPerParticleStep;
-        s << "estimate: " << std::llround(std::ceil(steps)) << " DEM steps (" << timeText(m_end) << " / "
+        s << "estimate: " << std::llround(steps) << " DEM steps (" << timeText(m_end) << " / "
           << timeText(dt) << "), about " << (wall < 60.0 ? num(wall, 2) + " s" : formatDuration(wall)) << " of wall time on one thread ("
           << num(kSecondsPerParticleStep * 1e6, 2) << " us per particle-step; an estimate, docs/cli.md)";
         m_out.notes.push_back(s.str());
@@ -263,7 +263,8 @@ class SetupChecker {
       std::ostringstream msg;
       msg << at(partKey(m.name)) << ": part '" << m.name << "' overlaps the specimen at t = 0: " << hits.size()
           << (hits.size() == 1 ? " sphere" : " spheres") << " of " << particles.size()
-          << (particles.size() == 1 ? " particle" : " particles") << " reach into it, the deepest by "
+          << (particles.size() == 1 ? " particle" : " particles") << (hits.size() == 1 ? " reaches" : " reach")
+          << " into it, the deepest by "
           << mm(hits.front().first) << " (particles ";
       for (size_t k = 0; k < std::min<size_t>(particles.size(), 5); ++k) msg << (k ? ", " : "") << particles[k];
       msg << (particles.size() > 5 ? ", ..." : "") << "; tolerance " << num(kOverlapTolerance * 1e9) << " nm)";
@@ -304,7 +305,8 @@ class SetupChecker {
         while (true) {
           const MeshClearance c = clearanceBetween(*pa.shape, pa.poseAt(t), *pb.shape, pb.poseAt(t));
           ++samples;
-          if (c.distance < best.distance || (c.overlapping && !best.overlapping)) {
+          // The first time the smallest clearance is reached (to 1 nm: faces at the same gap differ by round-off).
+          if (c.distance < best.distance - kOverlapTolerance || (c.overlapping && !best.overlapping)) {
             best = c;
             bestTime = t;
           }
@@ -317,6 +319,7 @@ class SetupChecker {
           t = std::min(m_end, t + step);
         }
         if (!std::isfinite(best.distance)) continue;
+        m_out.clearances.push_back({pa.name, pb.name, best.distance, best.overlapping, bestTime});
         std::ostringstream s;
         s << "parts '" << pa.name << "' and '" << pb.name << "' "
           << (best.overlapping ? "overlap" : "come within " + mm(best.distance)) << " at t = " << timeText(bestTime)

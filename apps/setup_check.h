@@ -51,11 +51,20 @@ struct SetupPartGeometry {
   std::vector<Eigen::Vector3d> verticesAtImpact;    ///< hinged test part: where it meets the specimen; else empty
 };
 
+/// The smallest clearance of a moving part to another part over the run's motion.
+struct PartClearance {
+  std::string moving, other;  ///< part names
+  double distance = 0.0;      ///< (unit: m); 0 when they overlap
+  bool overlapping = false;
+  double time = 0.0;          ///< when (unit: s)
+};
+
 /// What the check found.
 struct SetupFindings {
   std::vector<std::string> errors;    ///< the run cannot work: refused (each located where a key is at fault)
   std::vector<std::string> warnings;  ///< probably meant otherwise
   std::vector<std::string> notes;     ///< what was measured (clearances, impact, estimate)
+  std::vector<PartClearance> clearances;  ///< every moving part against every other part
   std::optional<double> impactTime;   ///< when the test part first touches the specimen (unit: s)
   std::vector<SetupPartGeometry> parts;
   std::vector<Eigen::Vector3d> sphereCenters;  ///< the specimen at t = 0 (unit: m, world)

@@ -11,6 +11,13 @@ add_dependencies(apps_cli_test agridem)
 agridem_add_test(apps_new_cutter_test SOURCES new_cutter_test.cpp LIBS agridem_io)
 # The Charpy arm's sweep against the gripper and the fixing unit (a few seconds).
 agridem_add_test(apps_rig_clearance_test SOURCES rig_clearance_test.cpp LIBS agridem_io)
+# The set-up check against closed forms: overlaps, clearances of sliding and hinged parts, the
+# moment of contact, refused time settings, warnings (a few seconds).
+agridem_add_test(apps_setup_check_test SOURCES setup_check_test.cpp LIBS agridem_io)
+# agridem preview's PNG (skipped without matplotlib), check and run refusing (a few seconds).
+agridem_add_test(apps_preview_test SOURCES preview_test.cpp LIBS agridem_io)
+target_compile_definitions(apps_preview_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+add_dependencies(apps_preview_test agridem)
 # A run killed with SIGKILL leaves a readable, consistent result file (a second or two).
 find_package(HDF5 REQUIRED COMPONENTS CXX)
 agridem_add_test(apps_kill_test SOURCES kill_test.cpp LIBS agridem_io ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})

@@ -146,18 +146,20 @@ TEST(KilledRun, LeavesAReadableFileUpToItsLastFlush) {
 // SIGKILL at any instant, set-up included: the result file, if it exists, opens and says how
 // far the run got (status running, rows and frames of one length each); before it exists the
 // folder holds at most the temporary file, never a file that does not open. The instants: four
-// fixed ones in the set-up (building the internode of the Charpy case), the moment the
+// fixed ones in the set-up (building the internode of the bending case), the moment the
 // temporary file appears (its layout being written), and 0.1 s after the file got its name.
 TEST(KilledRun, AtAnyInstantTheVisibleFileOpens) {
   setenv("HDF5_USE_FILE_LOCKING", "FALSE", 1);
   H5::Exception::dontPrint();
   const ScratchDir scratch("agridem_kill_instants");
-  const std::string scenario = kSource + "/scenarios/charpy_cutting.yaml";
+  // The bending test, not the Charpy cut: swung for 60 ms the Charpy arm sweeps into the
+  // gripper, and the set-up check refuses that run (apps/setup_check.h).
+  const std::string scenario = kSource + "/scenarios/three_point_bending.yaml";
   const double delays[] = {0.05, 0.2, 0.35, 0.6};
   const int instants = static_cast<int>(std::size(delays)) + 2;
   for (int k = 0; k < instants; ++k) {
     const std::string out = (scratch.path() / ("out" + std::to_string(k))).string();
-    const std::string h5 = out + "/charpy_cutting.h5";
+    const std::string h5 = out + "/three_point_bending.h5";
     const pid_t pid = fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
@@ -166,8 +168,8 @@ TEST(KilledRun, AtAnyInstantTheVisibleFileOpens) {
         dup2(devnull, 1);
         dup2(devnull, 2);
       }
-      // 60 ms of the cut instead of 10: a run of a few seconds, so that it is still going at
-      // the last instant on a fast machine.
+      // 60 ms of the bending test (the tool 20 mm down): a run of a few seconds, so that it is
+      // still going at the last instant on a fast machine.
       execl(kCli.c_str(), kCli.c_str(), "run", scenario.c_str(), "-o", out.c_str(), "--flush-interval", "0.2",
             "--duration", "0.06", "--threads", "1", "-q", static_cast<char*>(nullptr));
       _exit(127);
