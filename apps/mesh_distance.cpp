@@ -273,6 +273,8 @@ int crossings(const MeshProximity& mesh, const Vec3& p, const Vec3& dir) {
 bool insideMesh(const MeshProximity& mesh, const Eigen::Isometry3d& pose, const Vec3& point) {
   if (!mesh.closed() || mesh.nodes().empty()) return false;
   const Vec3 p = pose.inverse() * point;
+  // Outside the root's bounding sphere: outside the mesh (the cheap answer for most points).
+  if ((p - mesh.nodes().front().center).norm() > mesh.nodes().front().radius) return false;
   // Directions no drawn face is likely to be parallel to.
   static const Vec3 kDirections[3] = {Vec3(1.0, 0.3141592, 0.2718281).normalized(),
                                       Vec3(-0.1732050, 1.0, 0.4142135).normalized(),

@@ -48,10 +48,19 @@ def draw_view(ax, geometry, title, h, v):
             lo[0], lo[1] = min(lo[0], x), min(lo[1], y)
             hi[0], hi[1] = max(hi[0], x), max(hi[1], y)
 
-    for k, part in enumerate(geometry["parts"]):
+    # Smaller parts over larger ones, so that a flywheel does not hide the fixing unit.
+    def size(part):
+        xs = [p[h] for p in part["vertices"]] or [0.0]
+        ys = [p[v] for p in part["vertices"]] or [0.0]
+        return (max(xs) - min(xs)) * (max(ys) - min(ys))
+
+    order = sorted(range(len(geometry["parts"])), key=lambda k: -size(geometry["parts"][k]))
+    for layer, k in enumerate(order):
+        part = geometry["parts"][k]
         colour = COLOURS[k % len(COLOURS)]
         polys = projected(part["vertices"], part["triangles"], h, v)
-        ax.add_collection(PolyCollection(polys, facecolors=colour, edgecolors="none", alpha=0.55, zorder=1))
+        ax.add_collection(PolyCollection(polys, facecolors=colour, edgecolors="none", alpha=0.7,
+                                         zorder=1 + 0.01 * layer))
         if part["vertices_at_impact"]:
             at_impact = projected(part["vertices_at_impact"], part["triangles"], h, v)
             ax.add_collection(PolyCollection(at_impact, facecolors="none", edgecolors=colour, linewidths=0.2,
@@ -61,9 +70,10 @@ def draw_view(ax, geometry, title, h, v):
         points = [p for poly in polys for p in poly]
         grow(points)
         if points:
+            # The name just above the part, so that it hides nothing of a small part.
             cx = sum(p[0] for p in points) / len(points)
-            cy = sum(p[1] for p in points) / len(points)
-            ax.text(cx, cy, part["name"], ha="center", va="center", fontsize=8, zorder=5,
+            top = max(p[1] for p in points)
+            ax.text(cx, top, part["name"], ha="center", va="bottom", fontsize=8, zorder=5,
                     bbox=dict(boxstyle="round,pad=0.2", facecolor="white", edgecolor=colour, alpha=0.85))
     centres = geometry["sphere_centers"]
     if centres:
@@ -100,7 +110,9 @@ def main():
     lines = ["scenario: " + geometry["scenario"], "at t = 0 (world frame, to scale)",
              "specimen: %d spheres" % len(geometry["sphere_centers"])]
     if geometry.get("impact_time_s") is not None:
-        lines.append("outline: hinged part where it meets the specimen, t = %.4g ms" % (geometry["impact_time_s"] * 1e3))
+        lines.append("the test part meets the specimen at t = %.4g ms" % (geometry["impact_time_s"] * 1e3))
+        if any(part["vertices_at_impact"] for part in geometry["parts"]):
+            lines.append("outline: the hinged test part at that moment")
     notes.text(0.02, 0.97, "\n".join(lines), fontsize=11, transform=notes.transAxes, va="top", linespacing=1.6)
     for k, part in enumerate(geometry["parts"]):
         notes.text(0.02, 0.97 - 0.065 * (len(lines) + 1 + k), "\u25a0 " + part["name"],
