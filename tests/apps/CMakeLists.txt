@@ -14,6 +14,8 @@ agridem_add_test(apps_rig_clearance_test SOURCES rig_clearance_test.cpp LIBS agr
 # The set-up check against closed forms: overlaps, clearances of sliding and hinged parts, the
 # moment of contact, refused time settings, warnings (a few seconds).
 agridem_add_test(apps_setup_check_test SOURCES setup_check_test.cpp LIBS agridem_io)
+# Its distances (triangles, boxes, points inside and outside) against closed forms (instant).
+agridem_add_test(apps_mesh_distance_test SOURCES mesh_distance_test.cpp LIBS agridem_io)
 # agridem preview's PNG (skipped without matplotlib), check and run refusing (a few seconds).
 agridem_add_test(apps_preview_test SOURCES preview_test.cpp LIBS agridem_io)
 target_compile_definitions(apps_preview_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
