@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "apps/run_stages.h"
+#include "apps/setup_check.h"
 #include "dem/dem.h"
 #include "dem/specimen.h"
 #include "machine/mesh_import.h"
@@ -303,6 +304,23 @@ std::unique_ptr<coupling::Simulation> build(const ScenarioDef& def, const Prepar
   }
 }
 
+// The set-up check (apps/setup_check.h) of the built scenario, with the run's overrides.
+SetupFindings checkBuiltSetup(const ScenarioDef& def, const Prepared& p, const coupling::Simulation& sim,
+                              const RunOptions* options) {
+  SetupRunParams params;
+  params.demTimeStep = sim.demTimeStep();
+  params.machineTimeStep = sim.machineTimeStep();
+  params.duration = options && options->duration ? *options->duration : def.solver.duration;
+  params.speedup = p.speedup;
+  return checkSetup(def, sim.world(), sim.machine(), params);
+}
+
+SetupFindings checkScenarioSetup(const ScenarioDef& def) {
+  const Prepared p = prepare(def, nullptr);
+  const std::unique_ptr<coupling::Simulation> sim = build(def, p);
+  return checkBuiltSetup(def, p, *sim, nullptr);
+}
+
 std::vector<std::string> summaryKeys(TestKind kind) {
   std::vector<std::string> keys = {"scenario", "status", "steps", "simulated_time_s", "wall_time_s",
                                    "time_step_s", "particle_count", "bond_count", "bonds_broken",
@@ -330,6 +348,8 @@ std::string checkScenario(const ScenarioDef& def) {
   const Prepared p = prepare(def, nullptr);
   const std::unique_ptr<coupling::Simulation> sim = build(def, p);
   const dem::World& w = sim->world();
+  const SetupFindings setup = checkBuiltSetup(def, p, *sim, nullptr);
+  if (!setup.errors.empty()) throw ScenarioError(setup.errors);
   std::ostringstream out;
   out << def.file << ": valid\n";
   out << "  scenario:  " << def.name << "\n";
@@ -344,6 +364,8 @@ std::string checkScenario(const ScenarioDef& def) {
   out << "\n  time step: " << w.timeStep() << " s\n";
   for (const std::string& n : p.notes) out << "  " << n << "\n";
   for (const std::string& warning : w.warnings()) out << "  warning: " << warning << "\n";
+  for (const std::string& n : setup.notes) out << "  " << n << "\n";
+  for (const std::string& warning : setup.warnings) out << "  warning: " << warning << "\n";
   return out.str();
 }
 

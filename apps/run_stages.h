@@ -44,6 +44,11 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options);
 /// Builds the Simulation; the modules' own definition errors become ScenarioError.
 std::unique_ptr<coupling::Simulation> build(const ScenarioDef& def, const Prepared& p);
 
+/// The set-up check (apps/setup_check.h) of a built scenario; `options` (may be null) gives
+/// the run's duration override.
+SetupFindings checkBuiltSetup(const ScenarioDef& def, const Prepared& p, const coupling::Simulation& sim,
+                              const RunOptions* options);
+
 // ---- the run's state, shared by the stages ----
 
 /// The test's measurements, taken every step (apps/run_measure.cpp).

@@ -31,6 +31,13 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   run.prep = prepare(def, &options);
   if (stopRequested(options)) return interruptedInSetUp();
   run.sim = build(def, run.prep);
+  // The set-up check refuses a rig that cannot work before anything is written (a stop
+  // request during it still ends the program at once).
+  const SetupFindings setup = checkBuiltSetup(def, run.prep, *run.sim, &options);
+  if (!setup.errors.empty()) throw ScenarioError(setup.errors);
+  for (const std::string& n : setup.notes) run.log << n << "\n";
+  for (const std::string& warning : setup.warnings) run.log << "warning: " << warning << "\n";
+  if (stopRequested(options)) return interruptedInSetUp();
   run.duration = options.duration.value_or(def.solver.duration);
   run.dt = run.sim->machineTimeStep();
   for (const std::string& n : run.prep.notes) run.log << n << "\n";

@@ -36,8 +36,9 @@ std::string readText(const fs::path& p) {
   return s.str();
 }
 
-// Two bonded spheres resting on the demo's steel tray (a DEM wall; the contact dissipates, so the
-// ledger's relative residual is defined), 10 us steps, a row every 10 steps.
+// Two bonded spheres that start touching the demo's steel tray (a DEM wall; the set-up check
+// refuses a start inside a part) and settle on it under gravity; the contact dissipates, so the
+// ledger's relative residual is defined. 10 us steps, a row every 10 steps.
 // `test`: an optional test block (YAML flow mapping).
 ScenarioDef bondedPair(const fs::path& dir, const std::string& test = "") {
   const fs::path file = dir / "bonded_pair.yaml";
@@ -50,8 +51,8 @@ templates:
 specimen:
   type: particles
   particles:
-    - {template: ball, position: [0, 0, 2.49 mm]}
-    - {template: ball, position: [5 mm, 0, 2.49 mm]}
+    - {template: ball, position: [0, 0, 2.5 mm]}
+    - {template: ball, position: [5 mm, 0, 2.5 mm]}
 bond_types:
   glue: {pairs: [[ball, ball]], youngs_modulus: 1 MPa, compression_strength: 1 GPa, tension_strength: 1 GPa,
          shear_strength: 1 GPa}
