@@ -3,6 +3,7 @@
 # mesh_import.h) carry Eigen and std types only, so Bullet and assimp link PRIVATE.
 add_library(agridem_machine
   mesh_import.cpp
+  mesh_assembly.cpp
   mass_properties.cpp
   kinematic_motion.cpp
   machine.cpp
