@@ -9,6 +9,8 @@ add_library(agridem_io
   units.cpp
   yaml_tree.cpp
   scenario_yaml.cpp
+  part_mesh_yaml.cpp
+  part_mesh.cpp
   output_h5.cpp
   output_files.cpp
   output_folder.cpp

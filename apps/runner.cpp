@@ -17,6 +17,7 @@
 #include "apps/output_files.h"
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
+#include "apps/part_mesh.h"
 #include "apps/run_profile.h"
 #include "apps/run_values.h"
 #include "apps/state_watch.h"
@@ -224,14 +225,13 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options) {
     coupling::PartDef part;
     machine::BodyDef& b = part.body;
     b.name = p.name;
-    try {
-      machine::MeshImportOptions opt;
-      opt.unitToMetre = p.unitToMetre;
-      b.mesh = machine::importMesh(p.meshFile, opt);
-    } catch (const std::exception& e) {
-      problems.push_back(at(p.meshRef) + p.meshRef.path + " = " + p.meshAsWritten + ": cannot be used: " + e.what());
-      continue;
-    }
+    // The union of the part's mesh files; each closed where the mass comes from the shape.
+    std::vector<std::string> meshWarnings;
+    std::optional<machine::TriangleMesh> mesh =
+        loadPartMesh(p, p.motion == PartMotion::Dynamic && !p.mass, problems, meshWarnings);
+    for (const std::string& warning : meshWarnings) out.notes.push_back("warning: " + warning);
+    if (!mesh) continue;
+    b.mesh = std::move(*mesh);
     b.pose.position = p.position;
     b.pose.orientation = p.orientation;
     switch (p.motion) {

@@ -121,9 +121,27 @@ struct BondSettings {
 
 enum class PartMotion { Static, Kinematic, Dynamic };
 
+/// One mesh file of a part (`parts.<name>.mesh`, or an item of `parts.<name>.meshes`), placed
+/// in the part frame: a point p of the file (file units) goes to
+/// position + rotation * (scale * unitToMetre * p) (docs/scenarios.md, "Parts of several meshes").
+struct PartMeshSpec {
+  std::string file;                               ///< as resolved (relative to the file that names it)
+  std::string asWritten;                          ///< as written in the file
+  double unitToMetre = 1.0;                       ///< file unit (unit: m per file unit); 0: the unit was invalid
+  double scale = 1.0;                             ///< (unit: 1), > 0
+  dem::Quat rotation = dem::Quat::Identity();     ///< file axes -> part axes, applied before `position`
+  dem::Vec3 position = dem::Vec3::Zero();         ///< where the file's origin goes (unit: m, part frame)
+  SourceRef ref;                                  ///< where the item's `mesh:` was written
+};
+
 /// A machine part: a mesh with a pose and a motion.
 struct PartSpec {
   std::string name;
+  /// Every mesh file of the part; the part's mesh is their union (apps/part_mesh.h,
+  /// loadPartMesh). `mesh:` gives one item.
+  std::vector<PartMeshSpec> meshes;
+  // The first item of `meshes` (the whole mesh of a part written with `mesh:`): file, unit and
+  // where it was written. Code that needs the part's shape uses loadPartMesh (all items).
   std::string meshFile;          ///< as resolved (relative to the scenario file's folder)
   std::string meshAsWritten;     ///< as written in the file
   double unitToMetre = 1.0;      ///< mesh file unit (unit: m per file unit)
@@ -147,7 +165,7 @@ struct PartSpec {
   double initialAngularVelocity = 0.0;            ///< (unit: rad/s)
   std::optional<double> impactSpeed;              ///< tip speed at strikerRadius (unit: m/s)
   double strikerRadius = 0.0;                     ///< (unit: m)
-  SourceRef meshRef;                              ///< where `mesh:` was written
+  SourceRef meshRef;                              ///< where the first item's `mesh:` was written
 };
 
 /// Which study test the run is, for the summary and the main curve.

@@ -11,8 +11,9 @@
 
 #include "apps/units.h"
 #include "apps/map_reader.h"
+#include "apps/part_mesh.h"
+#include "apps/part_mesh_yaml.h"
 #include "apps/yaml_tree.h"
-#include "machine/mesh_import.h"
 
 namespace app {
 
@@ -310,40 +311,8 @@ class ScenarioParser {
       MapReader r(v, p, m_problems);
       PartSpec part;
       part.name = name;
-      if (const YamlNode* mesh = r.require("mesh")) {
-        if (mesh->kind != Kind::Scalar || mesh->scalar.empty()) {
-          m_problems.addValue(*mesh, p + ".mesh", "must be a file name");
-        } else {
-          part.meshAsWritten = mesh->scalar;
-          const fs::path base = fs::path(mesh->file).parent_path();
-          fs::path file = mesh->scalar;
-          // Relative to the file that names it (an included file's meshes stay next to it).
-          if (file.is_relative()) file = (mesh->file == m_doc.root.file && !m_baseDir.empty() ? fs::path(m_baseDir) : base) / file;
-          part.meshFile = file.lexically_normal().string();
-          part.meshRef = SourceRef{mesh->file, mesh->line, p + ".mesh"};
-        }
-      }
-      // The mesh file's length unit: "mm" (read as 1 mm) or a length such as "25.4 mm".
-      if (const YamlNode* u = r.require("unit")) {
-        const bool bareUnit = u->kind == Kind::Scalar && !u->scalar.empty() &&
-                              !std::isdigit(static_cast<unsigned char>(u->scalar[0])) && u->scalar[0] != '.' &&
-                              u->scalar[0] != '-';
-        std::string error;
-        std::optional<double> x;
-        if (u->kind == Kind::Scalar) x = parseQuantityAs(bareUnit ? "1 " + u->scalar : u->scalar, dim::kLength, error);
-        else error = "must be a length unit such as mm";
-        if (x && *x <= 0.0) {
-          x.reset();
-          error = "must be > 0";
-        }
-        if (x) part.unitToMetre = *x;
-        else {
-          part.unitToMetre = 0.0;  // no mesh check with an unknown unit
-          m_problems.addValue(*u, p + ".unit", error);
-        }
-      } else {
-        part.unitToMetre = 0.0;
-      }
+      // mesh or meshes, unit (apps/part_mesh_yaml.cpp).
+      readPartMeshes(r, p, m_doc.root.file, m_baseDir, m_problems, part);
       part.material = r.string("material", false).value_or("steel");
       m_nameRefs.push_back({&v, p + ".material", part.material, NameKind::Material});
       part.position = r.vec3("position", dim::kLength, false).value_or(dem::Vec3::Zero());
@@ -542,31 +511,7 @@ class ScenarioParser {
 
   void checkMeshes() {
     const double size = specimenSize();
-    for (PartSpec& part : m_def.parts) {
-      if (part.meshFile.empty() || part.unitToMetre <= 0.0) continue;
-      const std::string where = part.meshRef.file + ":" + std::to_string(part.meshRef.line) + ": " +
-                                part.meshRef.path + " = " + part.meshAsWritten + ": ";
-      if (!fs::is_regular_file(part.meshFile)) {
-        m_problems.list.push_back(where + "file not found (" + part.meshFile + ")");
-        continue;
-      }
-      try {
-        machine::MeshImportOptions opt;
-        opt.unitToMetre = part.unitToMetre;
-        machine::MeshImportReport report;
-        machine::importMesh(part.meshFile, opt, &report);
-        const double across = (report.boundsMax - report.boundsMin).norm();
-        // A mesh 100 times larger or smaller than the specimen is a unit forgotten (mm read as m).
-        if (size > 0.0 && (across > 100.0 * size || across < 0.01 * size)) {
-          std::ostringstream s;
-          s << where << "mesh is " << across << " m across against a specimen of " << size
-            << " m: must be within 1/100 to 100 times the specimen size (check parts." << part.name << ".unit)";
-          m_problems.list.push_back(s.str());
-        }
-      } catch (const std::exception& e) {
-        m_problems.list.push_back(where + "cannot be used: " + e.what());
-      }
-    }
+    for (const PartSpec& part : m_def.parts) checkPartMeshFiles(part, size, m_problems.list);
   }
 
   const YamlDocument& m_doc;

@@ -45,3 +45,6 @@ if(AGRIDEM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # libstdc++'s std::regex (a false positive); the plain build keeps the warning.
   target_compile_options(apps_model_citations_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+# Parts made of several meshes: the union against a pre-joined file, the inch OBJ blade example
+# (a 3-step run), includes, messages (about 2 s).
+agridem_add_test(apps_part_meshes_test SOURCES part_meshes_test.cpp LIBS agridem_io)

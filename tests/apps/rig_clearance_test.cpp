@@ -24,6 +24,7 @@
 
 #include <Eigen/Geometry>
 
+#include "apps/part_mesh.h"
 #include "apps/scenario_yaml.h"
 #include "machine/mesh_import.h"
 
@@ -66,10 +67,12 @@ Eigen::Isometry3d partPose(const PartSpec& p) {
   return pose;
 }
 
+// The part's whole mesh: every file of `meshes:`, placed in the part frame.
 machine::TriangleMesh loadMesh(const PartSpec& p) {
-  machine::MeshImportOptions o;
-  o.unitToMetre = p.unitToMetre;
-  return machine::importMesh(p.meshFile, o);
+  std::vector<std::string> problems, warnings;
+  const std::optional<machine::TriangleMesh> mesh = loadPartMesh(p, false, problems, warnings);
+  EXPECT_TRUE(problems.empty()) << problems.front();
+  return mesh.value_or(machine::TriangleMesh{});
 }
 
 // Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
@@ -235,6 +238,10 @@ TEST(RigClearance, CharpyWedgeBladeClearsTheGripperAndTheFixingUnit) { checkRig(
 
 TEST(RigClearance, CharpySerratedPlateClearsTheGripperAndTheFixingUnit) {
   checkRig("charpy_cutting_serrated.yaml", "arm");
+}
+
+TEST(RigClearance, CharpyInchObjBladeClearsTheGripperAndTheFixingUnit) {
+  checkRig("charpy_cutting_obj_blade.yaml", "arm");
 }
 
 // The check itself: a sweep that could not see an overlap would pass any rig. Two rigs that
