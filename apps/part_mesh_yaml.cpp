@@ -77,6 +77,9 @@ void readPartMeshes(MapReader& r, const std::string& path, const std::string& ro
   // The part's unit: that of `mesh:`, and of every item of `meshes:` that gives none.
   std::optional<double> partUnit;
   if (partUnitNode != nullptr) partUnit = readMeshUnit(*partUnitNode, path + ".unit", problems);
+  // A key left without a value beside the other (`mesh: ~` over an included `mesh:`) is absent.
+  if (one != nullptr && list != nullptr && one->kind == Kind::Null) one = nullptr;
+  if (one != nullptr && list != nullptr && list->kind == Kind::Null) list = nullptr;
   if (one != nullptr && list != nullptr) {
     if (one->file == list->file) {
       problems.addValue(*one, path + ".mesh",

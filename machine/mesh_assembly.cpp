@@ -215,7 +215,7 @@ std::vector<MeshPieceOverlap> findMeshOverlaps(const std::vector<TriangleMesh>& 
         evidence = entersOther(meshes[j], static_cast<int>(j), meshes[i], static_cast<int>(i), region, tooLarge);
       }
       if (evidence.empty() && tooLarge) evidence = "bounding boxes overlap (too many triangles to test)";
-      if (!evidence.empty()) overlaps.push_back({static_cast<int>(i), static_cast<int>(j), evidence});
+      if (!evidence.empty()) overlaps.push_back({static_cast<int>(i), static_cast<int>(j), evidence, {}});
     }
   }
   return overlaps;
@@ -296,8 +296,9 @@ TriangleMesh assembleMesh(const std::vector<MeshPiece>& pieces, const MeshAssemb
       const MeshPiece& p = pieces[static_cast<std::size_t>(k)];
       return p.label.empty() ? p.path : p.label;
     };
-    out.warnings.push_back(name(overlap.first) + " and " + name(overlap.second) + " overlap (" +
-                           overlap.evidence + "): their shared volume counts twice in the part's mass");
+    overlap.message = name(overlap.first) + " and " + name(overlap.second) + " overlap (" + overlap.evidence +
+                      "): their shared volume counts twice in the part's mass";
+    out.warnings.push_back(overlap.message);
     out.overlaps.push_back(std::move(overlap));
   }
   return joinMeshes(placed);

@@ -54,6 +54,8 @@ struct MeshPieceOverlap {
   /// What showed it, for the message: "vertex 3 of piece 1 is inside piece 0" or "an edge of
   /// piece 0 crosses a triangle of piece 1".
   std::string evidence;
+  /// The warning, naming both pieces by their labels (assembleMesh fills it).
+  std::string message;
 };
 
 /// What assembleMesh found; filled when a pointer is passed.

@@ -173,6 +173,9 @@ TEST(PartMeshes, BadItemsNamedWithFileLineAndKey) {
                                     blade + ", unit: mm}\n")),
             std::vector<std::string>{"test.yaml:11: parts.tray.mesh = " + blade +
                                      ": give mesh (one file) or meshes (a list of files), not both (meshes at test.yaml:14)"});
+  // A key without a value beside the other is absent (`mesh: ~` over an included `mesh:`).
+  EXPECT_EQ(problemsOf(scenarioWith("  tray:\n    mesh: ~\n    meshes: [{mesh: " + blade + ", unit: mm}]\n")),
+            std::vector<std::string>{});
   EXPECT_EQ(problemsOf(scenarioWith("  tray: {unit: mm}\n")),
             std::vector<std::string>{"test.yaml:10: parts.tray.mesh: missing required key (or meshes)"});
   EXPECT_EQ(problemsOf(scenarioWith("  tray: {meshes: " + blade + "}\n")),

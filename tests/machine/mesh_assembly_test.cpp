@@ -169,6 +169,10 @@ TEST(MeshAssembly, OverlappingPiecesAreKeptWithAWarningAndCountTwice) {
   EXPECT_EQ(report.warnings[0].substr(0, start.size()), start) << report.warnings[0];
   ASSERT_GE(report.warnings[0].size(), end.size());
   EXPECT_EQ(report.warnings[0].substr(report.warnings[0].size() - end.size()), end) << report.warnings[0];
+  ASSERT_EQ(report.overlaps.size(), 1u);
+  EXPECT_EQ(report.overlaps[0].message, report.warnings[0]);
+  EXPECT_EQ(report.overlaps[0].first, 0);
+  EXPECT_EQ(report.overlaps[0].second, 1);
   // Counted twice: 2 m^3 although the union's volume is 1.5 m^3.
   EXPECT_NEAR(computeMassProperties(mesh, 1.0).volume, 2.0, kRel);
 }
