@@ -18,7 +18,7 @@ namespace {
 // other piece's face or an edge ending on it is touching, not crossing.
 constexpr double kTouchTolerance = 1e-9;
 // Most edge-triangle tests for one pair before the pair is reported as untested.
-constexpr double kMaxCrossingTests = 5e7;
+constexpr double kMaxCrossingTests = 2e7;
 
 struct Box {
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
@@ -119,30 +119,28 @@ std::string entersOther(const TriangleMesh& a, int ia, const TriangleMesh& b, in
       if (box.meets(region)) edgesOfA.emplace_back(i, j);
     }
   }
-  // Vertices of a strictly inside b.
-  for (std::size_t v = 0; v < a.vertices.size(); ++v) {
-    if (!region.contains(a.vertices[v])) continue;
-    if (strictlyInside(b, a.vertices[v])) {
-      return "vertex " + std::to_string(v) + " of piece " + std::to_string(ia) + " is inside piece " +
-             std::to_string(ib);
-    }
-  }
-  // Centres of triangles of a strictly inside b: pieces whose faces lie in each other's planes
-  // (a box half pushed into another along an axis) have no vertex inside and no edge crossing.
-  std::size_t centresTested = 0;
-  for (std::size_t k = 0; k < a.triangles.size(); ++k) {
+  // Points of a in the region: its vertices, and the centres of its triangles (pieces whose
+  // faces lie in each other's planes, a box half pushed into another along an axis, have no
+  // vertex inside the other and no edge crossing it). Each is tested against all of b.
+  std::vector<std::pair<std::size_t, bool>> points;  // (index, is a triangle's centre)
+  const auto centreOf = [&a](std::size_t k) {
     const auto& t = a.triangles[k];
-    const Eigen::Vector3d centre = (corner(a, t, 0) + corner(a, t, 1) + corner(a, t, 2)) / 3.0;
-    if (!region.contains(centre)) continue;
-    if (static_cast<double>(++centresTested) * static_cast<double>(b.triangles.size()) > kMaxCrossingTests) break;
-    if (strictlyInside(b, centre)) {
-      return "the centre of triangle " + std::to_string(k) + " of piece " + std::to_string(ia) + " is inside piece " +
-             std::to_string(ib);
-    }
-  }
-  if (static_cast<double>(edgesOfA.size()) * static_cast<double>(trianglesOfB.size()) > kMaxCrossingTests) {
+    return Eigen::Vector3d((corner(a, t, 0) + corner(a, t, 1) + corner(a, t, 2)) / 3.0);
+  };
+  for (std::size_t v = 0; v < a.vertices.size(); ++v)
+    if (region.contains(a.vertices[v])) points.emplace_back(v, false);
+  for (std::size_t k = 0; k < a.triangles.size(); ++k)
+    if (region.contains(centreOf(k))) points.emplace_back(k, true);
+  const double tests = static_cast<double>(points.size()) * static_cast<double>(b.triangles.size()) +
+                       static_cast<double>(edgesOfA.size()) * static_cast<double>(trianglesOfB.size());
+  if (tests > kMaxCrossingTests) {
     tooLarge = true;
     return {};
+  }
+  for (const auto& [index, isCentre] : points) {
+    if (!strictlyInside(b, isCentre ? centreOf(index) : a.vertices[index])) continue;
+    return (isCentre ? "the centre of triangle " : "vertex ") + std::to_string(index) + " of piece " +
+           std::to_string(ia) + " is inside piece " + std::to_string(ib);
   }
   for (const auto& [i, j] : edgesOfA) {
     const Eigen::Vector3d& p = a.vertices[static_cast<std::size_t>(i)];

@@ -103,8 +103,8 @@ TriangleMesh joinMeshes(const std::vector<TriangleMesh>& meshes);
 /// crossing a triangle of the other through its interior. Open meshes are skipped (their inside
 /// is not defined). Only pairs whose bounding boxes overlap are tested, and only the vertices,
 /// edges and triangles in the boxes' intersection. Pieces that share a face or stand apart are
-/// not reported. A pair too large to test (more than 5e7 edge-triangle tests) is reported with
-/// the evidence "bounding boxes overlap (too many triangles to test)".
+/// not reported. A pair too large to test (more than 2e7 point-triangle and edge-triangle tests
+/// one way) is reported with the evidence "bounding boxes overlap (too many triangles to test)".
 std::vector<MeshPieceOverlap> findMeshOverlaps(const std::vector<TriangleMesh>& meshes);
 
 /// Reads every piece (importMesh with its unit), checks it with importMesh's rules (and, with

@@ -152,6 +152,50 @@ TEST(MeshAssembly, OverlapsFoundTouchingAndApartNot) {
   EXPECT_TRUE(findMeshOverlaps({diamond, test::makeBox(0.1, 0.1, 1.0, Eigen::Vector3d(0.55, 0.55, 0.0))}).empty());
 }
 
+// A closed, outward UV sphere of radius r about `centre`: nLat bands, nLon segments.
+TriangleMesh makeSphere(double r, const Eigen::Vector3d& centre, int nLat, int nLon) {
+  TriangleMesh m;
+  m.vertices.push_back(centre + Eigen::Vector3d(0.0, 0.0, r));
+  for (int i = 1; i < nLat; ++i) {
+    const double theta = std::numbers::pi * i / nLat;
+    for (int j = 0; j < nLon; ++j) {
+      const double phi = 2.0 * std::numbers::pi * j / nLon;
+      m.vertices.push_back(centre + r * Eigen::Vector3d(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi),
+                                                        std::cos(theta)));
+    }
+  }
+  const int south = static_cast<int>(m.vertices.size());
+  m.vertices.push_back(centre - Eigen::Vector3d(0.0, 0.0, r));
+  const auto ring = [nLon](int i, int j) { return 1 + (i - 1) * nLon + (j % nLon); };
+  for (int j = 0; j < nLon; ++j) {
+    m.triangles.push_back({0, ring(1, j), ring(1, j + 1)});
+    for (int i = 1; i + 1 < nLat; ++i) {
+      m.triangles.push_back({ring(i, j), ring(i + 1, j), ring(i + 1, j + 1)});
+      m.triangles.push_back({ring(i, j), ring(i + 1, j + 1), ring(i, j + 1)});
+    }
+    m.triangles.push_back({south, ring(nLat - 1, j + 1), ring(nLat - 1, j)});
+  }
+  return m;
+}
+
+TEST(MeshAssembly, OverlapTestsOfPiecesTooFineAreSkippedWithTheBoxesNamed) {
+  // Two coarse spheres 1 apart (radius 1): a vertex of each is inside the other.
+  const TriangleMesh coarse = makeSphere(1.0, Eigen::Vector3d::Zero(), 8, 16);
+  ASSERT_TRUE(analyzeTopology(coarse).closed);
+  ASSERT_GT(computeMassProperties(coarse, 1.0).volume, 0.0);
+  const auto found = findMeshOverlaps({coarse, makeSphere(1.0, Eigen::Vector3d(1.0, 0.0, 0.0), 8, 16)});
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].evidence.substr(0, 7), "vertex ") << found[0].evidence;
+  // Two fine ones (14 160 triangles each): beyond 2e7 tests the pair is named, not searched.
+  const TriangleMesh fine = makeSphere(1.0, Eigen::Vector3d::Zero(), 60, 120);
+  ASSERT_EQ(fine.triangles.size(), 14160u);
+  const auto untested = findMeshOverlaps({fine, makeSphere(1.0, Eigen::Vector3d(1.0, 0.0, 0.0), 60, 120)});
+  ASSERT_EQ(untested.size(), 1u);
+  EXPECT_EQ(untested[0].evidence, "bounding boxes overlap (too many triangles to test)");
+  // Apart, they are not tested at all.
+  EXPECT_TRUE(findMeshOverlaps({fine, makeSphere(1.0, Eigen::Vector3d(2.5, 0.0, 0.0), 60, 120)}).empty());
+}
+
 TEST(MeshAssembly, OverlappingPiecesAreKeptWithAWarningAndCountTwice) {
   const auto dir = test::freshTempDir("assembly_overlap");
   test::writeObj(dir / "a.obj", test::makeBox(1.0, 1.0, 1.0));
