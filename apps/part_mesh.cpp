@@ -79,11 +79,9 @@ void checkPartMeshFiles(const PartSpec& part, double specimenSize, std::vector<s
       const double across = (hi - lo).norm();
       // A mesh 100 times larger or smaller than the specimen is a unit forgotten (mm read as m).
       if (specimenSize > 0.0 && (across > 100.0 * specimenSize || across < 0.01 * specimenSize)) {
-        // The key that sets this item's unit: its own, or the part's.
-        const std::string unitKey = item.ref.path.substr(0, item.ref.path.size() - std::string(".mesh").size()) + ".unit";
         std::ostringstream s;
         s << where << "mesh is " << across << " m across against a specimen of " << specimenSize
-          << " m: must be within 1/100 to 100 times the specimen size (check " << unitKey << ")";
+          << " m: must be within 1/100 to 100 times the specimen size (check " << item.unitKey << ")";
         problems.push_back(s.str());
       }
     } catch (const std::exception& e) {

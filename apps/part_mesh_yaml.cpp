@@ -98,6 +98,7 @@ void readPartMeshes(MapReader& r, const std::string& path, const std::string& ro
     const bool fileOk = readMeshFile(*one, path + ".mesh", rootFile, baseDir, problems, item);
     if (partUnitNode == nullptr) problems.add(r.node(), path + ".unit", "missing required key");
     item.unitToMetre = partUnit.value_or(0.0);  // 0: no mesh check with an unknown unit
+    item.unitKey = path + ".unit";
     if (fileOk) part.meshes.push_back(item);
   } else if (list->kind != Kind::Sequence || list->items.empty()) {
     problems.addValue(*list, path + ".meshes",
@@ -116,8 +117,10 @@ void readPartMeshes(MapReader& r, const std::string& path, const std::string& ro
       if (const YamlNode* file = ir.require("mesh")) ok = readMeshFile(*file, itemPath + ".mesh", rootFile, baseDir, problems, item);
       if (const YamlNode* u = ir.get("unit")) {
         item.unitToMetre = readMeshUnit(*u, itemPath + ".unit", problems).value_or(0.0);
+        item.unitKey = itemPath + ".unit";
       } else if (partUnitNode != nullptr) {
         item.unitToMetre = partUnit.value_or(0.0);
+        item.unitKey = path + ".unit";
       } else {
         problems.add(node, itemPath + ".unit", "missing required key (or parts." + part.name + ".unit for every item)");
         item.unitToMetre = 0.0;

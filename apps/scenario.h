@@ -128,6 +128,7 @@ struct PartMeshSpec {
   std::string file;                               ///< as resolved (relative to the file that names it)
   std::string asWritten;                          ///< as written in the file
   double unitToMetre = 1.0;                       ///< file unit (unit: m per file unit); 0: the unit was invalid
+  std::string unitKey;                            ///< the key that gave the unit (the item's or the part's)
   double scale = 1.0;                             ///< (unit: 1), > 0
   dem::Quat rotation = dem::Quat::Identity();     ///< file axes -> part axes, applied before `position`
   dem::Vec3 position = dem::Vec3::Zero();         ///< where the file's origin goes (unit: m, part frame)

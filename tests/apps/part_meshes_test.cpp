@@ -209,6 +209,11 @@ TEST(PartMeshes, BadItemsNamedWithFileLineAndKey) {
   const std::string start = "test.yaml:13: parts.tray.meshes[1].mesh = " + blade + ": mesh is 10";
   EXPECT_EQ(huge[0].substr(0, start.size()), start) << huge[0];
   EXPECT_NE(huge[0].find("(check parts.tray.meshes[1].unit)"), std::string::npos) << huge[0];
+  // The part's unit for an item without one: the message names that key.
+  const std::vector<std::string> partUnit =
+      problemsOf(scenarioWith("  tray:\n    unit: m\n    meshes:\n      - {mesh: " + blade + "}\n"));
+  ASSERT_EQ(partUnit.size(), 1u);
+  EXPECT_NE(partUnit[0].find("(check parts.tray.unit)"), std::string::npos) << partUnit[0];
 }
 
 TEST(PartMeshes, OpenPieceOfADynamicPartAndOverlapsNamed) {
