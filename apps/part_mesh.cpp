@@ -45,9 +45,11 @@ std::optional<machine::TriangleMesh> loadPartMesh(const PartSpec& part, bool req
   machine::MeshAssemblyReport report;
   try {
     machine::TriangleMesh mesh = machine::assembleMesh(pieces, options, &report);
-    // Overlaps only: the pieces' own import warnings (an open static tray, degenerate
-    // triangles removed) are what `agridem mesh` reports for a file.
-    for (const machine::MeshPieceOverlap& overlap : report.overlaps) warnings.push_back(overlap.message);
+    // Overlaps only, and only where the mass comes from the shape (they count twice in it);
+    // the pieces' own import warnings (an open static tray, degenerate triangles removed) are
+    // what `agridem mesh` reports for a file.
+    if (requireClosed)
+      for (const machine::MeshPieceOverlap& overlap : report.overlaps) warnings.push_back(overlap.message);
     return mesh;
   } catch (const machine::MeshPieceError& e) {
     const PartMeshSpec& item = part.meshes[static_cast<std::size_t>(e.pieceIndex())];

@@ -14,7 +14,7 @@ namespace app {
 /// The part's mesh in its part frame (unit: m): every item of part.meshes read with its unit,
 /// scaled, turned and placed, joined into one triangle mesh (the wall the particles see, the
 /// shape whose mass the machine integrates). With `requireClosed` (a part whose mass comes from
-/// its density), each item must be closed and outward. Pieces that overlap (their shared
+/// its density), each item must be closed and outward, and pieces that overlap (their shared
 /// volume counts twice in the mass) are appended to `warnings`, one line a pair. A problem is
 /// appended to `problems` as `file:line: parts.<name>.meshes[i].mesh = <file>: cannot be used:
 /// <why>`; then nullopt.

@@ -237,14 +237,18 @@ TEST(PartMeshes, OpenPieceOfADynamicPartAndOverlapsNamed) {
                                        "whose mass comes from its shape needs every edge shared by exactly two triangles "
                                        "with opposite orientation"});
   }
-  // The blade twice, the second 40 mm behind the first: they overlap, and `check` says so.
-  const ScenarioDef twice = loadScenarioText(
-      scenarioWith("  tray:\n    meshes:\n      - {mesh: " + blade + ", unit: mm}\n      - {mesh: " + blade +
-                   ", unit: mm, position: [-40 mm, 0, 0]}\n"),
-      "test.yaml", kScenarioDir);
-  const std::string report = checkScenario(twice);
-  EXPECT_NE(report.find("warning: parts.tray.meshes[0].mesh and parts.tray.meshes[1].mesh overlap ("), std::string::npos)
-      << report;
+  // The blade twice, the second 40 mm behind the first: they overlap. In a part whose mass comes
+  // from its shape `check` says so; in a static part, where no mass is counted, it does not.
+  const std::string twice = "    meshes:\n      - {mesh: " + blade + ", unit: mm}\n      - {mesh: " + blade +
+                            ", unit: mm, position: [-40 mm, 0, 0]}\n";
+  const std::string dynamicReport = checkScenario(loadScenarioText(
+      scenarioWith("  tray:\n    motion: dynamic\n    density: 7850 kg/m^3\n" + twice), "test.yaml", kScenarioDir));
+  EXPECT_NE(dynamicReport.find("warning: parts.tray.meshes[0].mesh and parts.tray.meshes[1].mesh overlap ("),
+            std::string::npos)
+      << dynamicReport;
+  const std::string staticReport =
+      checkScenario(loadScenarioText(scenarioWith("  tray:\n" + twice), "test.yaml", kScenarioDir));
+  EXPECT_EQ(staticReport.find("warning"), std::string::npos) << staticReport;
 }
 
 }  // namespace
