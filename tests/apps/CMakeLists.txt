@@ -63,3 +63,6 @@ target_compile_definitions(apps_stop_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agr
 add_dependencies(apps_stop_test agridem)
 # A NaN or infinity put into a wall, a bond or the ledger stops a whole run failed (in-process, a second).
 agridem_add_test(apps_watch_run_test SOURCES watch_run_test.cpp LIBS agridem_io)
+# Parts made of several meshes: the union against a pre-joined file, the inch OBJ blade example
+# (a 3-step run), includes, messages (about 2 s).
+agridem_add_test(apps_part_meshes_test SOURCES part_meshes_test.cpp LIBS agridem_io)

@@ -55,6 +55,9 @@ TEST(RigClearance, CharpyWedgeBladeClearsTheGripperAndTheFixingUnit) { checkRig(
 
 TEST(RigClearance, CharpySerratedPlateClearsTheGripperAndTheFixingUnit) { checkRig("charpy_cutting_serrated.yaml"); }
 
+// The example blade of docs/new-cutter.md: an OBJ in inches, turned and placed with `meshes:`.
+TEST(RigClearance, CharpyInchObjBladeClearsTheGripperAndTheFixingUnit) { checkRig("charpy_cutting_obj_blade.yaml"); }
+
 // The check itself: a sweep that could not see an overlap would pass any rig. Two rigs that
 // overlap: the study's wedge swung on to an edge 43 .. 53 mm past the stalk axis (3.0 .. 3.7 deg:
 // its back end dips into the gripper on the arc), and the fixing unit lowered by 3.5 mm (its
