@@ -8,6 +8,9 @@ find_path(CLI11_INCLUDE_DIR CLI/CLI.hpp REQUIRED)
 add_library(agridem_io
   units.cpp
   yaml_tree.cpp
+  input_file.cpp
+  set_option.cpp
+  build_problem.cpp
   scenario_yaml.cpp
   output_h5.cpp
   output_files.cpp

@@ -1,7 +1,7 @@
 // agridem: the command-line program (docs/cli.md).
 //   agridem run SCENARIO [-o DIR [--overwrite]] [--threads N] [--speedup X | --real-rate] [--steps N]
-//               [--duration T] [--flush-interval S] [--profile] [-q]
-//   agridem check SCENARIO
+//               [--duration T] [--flush-interval S] [--profile] [-q] [--set key.path=value ...]
+//   agridem check SCENARIO [--set key.path=value ...]
 //   agridem mesh FILE [--unit mm] [--density "7850 kg/m^3"]
 //   agridem info RESULT.h5
 //   agridem sweep STUDY [-o DIR] [--jobs N] [--threads N] [-q]       (also under mpirun)
@@ -18,14 +18,17 @@
 #include <algorithm>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "apps/input_file.h"
 #include "apps/mesh_report.h"
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
+#include "apps/set_option.h"
 #include "apps/study_run.h"
 #include "apps/units.h"
 
@@ -112,6 +115,8 @@ int main(int argc, char** argv) {
   double flushInterval = app::kDefaultFlushInterval;
   std::optional<long long> maxSteps;
   std::optional<double> duration;
+  // --set key.path=value, in the order given (run and check).
+  std::vector<std::string> setTexts;
 
   CLI::App* run = cli.add_subcommand("run", "run a scenario and write its output folder");
   run->add_option("scenario", scenarioPath, "scenario file (YAML)")->required();
@@ -132,6 +137,11 @@ int main(int argc, char** argv) {
 
   CLI::App* check = cli.add_subcommand("check", "validate a scenario without running it");
   check->add_option("scenario", scenarioPath, "scenario file (YAML)")->required();
+  for (CLI::App* command : {run, check})
+    command
+        ->add_option("--set", setTexts,
+                     "set a value over the file, by its key path: --set \"solver.duration=8 ms\" (repeatable)")
+        ->allow_extra_args(false);
 
   CLI::App* mesh = cli.add_subcommand("mesh", "show what a CAD mesh looks like to agridem");
   mesh->add_option("file", meshPath, "mesh file (STL, OBJ, PLY, glTF, ...)")->required();
@@ -164,9 +174,22 @@ int main(int argc, char** argv) {
 
   try {
     if (*sweep || *calibrate) return runStudy(calibrate->parsed(), studyPath, outputDir, jobs, threads, quiet, argc, argv);
+    // --set: located at the option's position, validated by the loader like a value of the file.
+    app::LoadOptions load;
+    for (size_t i = 0; i < setTexts.size(); ++i) {
+      std::string error;
+      const std::optional<app::KeyOverride> o = app::parseSetOption(setTexts[i], static_cast<int>(i) + 1, error);
+      if (!o) {
+        std::cerr << "agridem " << (*run ? "run" : "check") << ": --set " << i + 1 << " \"" << setTexts[i] << "\": " << error
+                  << "\n";
+        return app::kExitUsage;
+      }
+      load.overrides.push_back(*o);
+    }
     if (*check) {
-      const app::ScenarioDef def = app::loadScenario(scenarioPath);
+      const app::ScenarioDef def = app::loadScenario(scenarioPath, load);
       std::cout << app::checkScenario(def);
+      for (const std::string& line : app::overrideLines(def.overrides)) std::cout << "  " << line << "\n";
       return app::kExitOk;
     }
     if (*mesh) {
@@ -177,7 +200,8 @@ int main(int argc, char** argv) {
         std::cerr << "agridem mesh: --unit \"" << unitText << "\": " << error << "\n";
         return app::kExitUsage;
       }
-      const std::optional<double> density = app::parsePositiveQuantityAs(densityText, app::dim::kDensity, error);
+      std::optional<double> density = app::parsePositiveQuantityAs(densityText, app::dim::kDensity, error);
+      if (density && !(error = app::partDensityProblem(*density)).empty()) density.reset();
       if (!density) {
         std::cerr << "agridem mesh: --density \"" << densityText << "\": " << error << "\n";
         return app::kExitUsage;
@@ -186,11 +210,17 @@ int main(int argc, char** argv) {
       return app::kExitOk;
     }
     if (*info) {
+      // A result file that is missing or unreadable is bad input, not a failed write.
+      if (const std::string reason = app::unreadableFileReason(resultPath); !reason.empty()) {
+        std::cerr << "agridem info: " << resultPath << ": cannot read the file: " << reason << "\n";
+        return app::kExitInvalidInput;
+      }
       std::cout << app::describeResultFile(resultPath);
       return app::kExitOk;
     }
     if (*run) {
-      const app::ScenarioDef def = app::loadScenario(scenarioPath);
+      const app::ScenarioDef def = app::loadScenario(scenarioPath, load);
+      for (const std::string& line : app::overrideLines(def.overrides)) std::cerr << line << "\n";
       app::RunOptions opt;
       opt.outputDir = outputDir;
       opt.overwrite = overwrite;
@@ -223,13 +253,18 @@ int main(int argc, char** argv) {
     printProblems(e);
     return app::kExitInvalidInput;
   } catch (const app::OutputError& e) {
+    if (*info) {
+      // Not a result file (or not a whole one): the input is at fault.
+      std::cerr << "agridem info: " << e.what() << "\n";
+      return app::kExitInvalidInput;
+    }
     std::cerr << e.what() << "\n";
     return app::kExitOutput;
   } catch (const std::exception& e) {
     // Mesh files that cannot be read (agridem mesh) are bad input too.
     const std::string what = e.what();
     if (*mesh) {
-      std::cerr << what << "\n";
+      std::cerr << "agridem mesh: " << what << "\n";
       return app::kExitInvalidInput;
     }
     std::cerr << "internal error: " << what << "\n";

@@ -51,7 +51,7 @@ inline const Range kAny{};
 inline const Range kPositive{0.0, kInf, true, true};
 inline const Range kNonNegative{0.0, kInf, false, true};
 
-inline std::string location(const YamlNode& n) { return n.file + ":" + std::to_string(n.line); }
+inline std::string location(const YamlNode& n) { return sourceLocation(n.file, n.line); }
 
 // Collects problems, in order.
 struct Problems {
@@ -61,6 +61,17 @@ struct Problems {
   }
   void addValue(const YamlNode& at, const std::string& path, const std::string& rule) {
     list.push_back(location(at) + ": " + path + " = " + at.brief() + ": " + rule);
+  }
+  // A required key (or one of `keys`, alternatives) missing from `map`: at the line of the `~`
+  // that removed it when one did (an include gave it, this file took it away), else at the map.
+  void addMissing(const YamlNode& map, const std::vector<std::string>& keys, const std::string& path,
+                  const std::string& rule) {
+    for (const std::string& key : keys)
+      if (const YamlNode::Removed* r = map.findRemoved(key)) {
+        list.push_back(sourceLocation(r->file, r->line) + ": " + path + ": " + rule + " (removed by ~ here)");
+        return;
+      }
+    add(map, path, rule);
   }
 };
 
@@ -81,7 +92,7 @@ class MapReader {
   // The child of `key`; a missing key is a problem.
   const YamlNode* require(const std::string& key) {
     const YamlNode* n = get(key);
-    if (n == nullptr) m_problems.add(m_node, keyPath(key), "missing required key");
+    if (n == nullptr) m_problems.addMissing(m_node, {key}, keyPath(key), "missing required key");
     return n;
   }
 

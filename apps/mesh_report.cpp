@@ -2,13 +2,21 @@
 #include "apps/mesh_report.h"
 
 #include <array>
+#include <cmath>
 #include <sstream>
 
 #include <Eigen/Geometry>
 
+#include "apps/input_file.h"
 #include "machine/mesh_import.h"
 
 namespace app {
+
+std::string partDensityProblem(double density) {
+  if (std::isfinite(density) && density >= kMinPartDensity && density <= kMaxPartDensity) return "";
+  return "must be in [1, 1e5] kg/m^3 (lighter than air or over four times the densest metal: a slip of the unit "
+         "or a digit)";
+}
 
 double surfaceArea(const machine::TriangleMesh& mesh) {
   double twiceArea = 0.0;
@@ -22,6 +30,9 @@ double surfaceArea(const machine::TriangleMesh& mesh) {
 }
 
 std::string describeMesh(const std::string& path, double unitToMetre, double density) {
+  // The system's reason first: the importer cannot tell a missing file from a loop of links.
+  if (const std::string reason = unreadableFileReason(path); !reason.empty())
+    throw machine::MeshImportError(path + ": cannot read the file: " + reason);
   machine::MeshImportOptions opt;
   opt.unitToMetre = unitToMetre;
   machine::MeshImportReport r;

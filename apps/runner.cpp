@@ -14,12 +14,15 @@
 #include <sstream>
 #include <thread>
 
+#include "apps/build_problem.h"
 #include "apps/output_files.h"
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
 #include "apps/run_profile.h"
 #include "apps/run_values.h"
+#include "apps/set_option.h"
 #include "apps/state_watch.h"
+#include "apps/yaml_tree.h"
 #include "coupling/simulation.h"
 #include "dem/dem.h"
 #include "dem/specimen.h"
@@ -34,7 +37,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// the strain of the internode under 1 N.
 constexpr double kStrainFloor = 1e-6;
 
-std::string at(const SourceRef& r) { return r.file + ":" + std::to_string(r.line) + ": "; }
+std::string at(const SourceRef& r) { return sourceLocation(r.file, r.line) + ": "; }
 
 // Everything built from a scenario, before the Simulation exists.
 struct Prepared {
@@ -295,7 +298,7 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options) {
         << est.hertzContactTime << " s)";
       out.notes.push_back(s.str());
     } catch (const std::exception& e) {
-      throw ScenarioError({def.file + ": solver.time_step = auto: " + e.what()});
+      throw ScenarioError({sourceLocation(def.solver.timeStepRef.file, def.solver.timeStepRef.line) + ": solver.time_step = auto: " + e.what()});
     }
   }
   // Extent of the specimen along the test direction (compression: the diameter).
@@ -320,11 +323,11 @@ std::unique_ptr<coupling::Simulation> build(const ScenarioDef& def, const Prepar
   try {
     return std::make_unique<coupling::Simulation>(p.sim);
   } catch (const dem::DefinitionError& e) {
-    throw ScenarioError({def.file + ": the particle system is invalid:\n" + std::string(e.what())});
+    throw ScenarioError({buildProblemLocation(def, BuildStage::ParticleSystem, e.what()) + "the particle system is invalid:\n" + std::string(e.what())});
   } catch (const machine::MachineError& e) {
-    throw ScenarioError({def.file + ": a machine part is invalid: " + std::string(e.what())});
+    throw ScenarioError({buildProblemLocation(def, BuildStage::Machine, e.what()) + "a machine part is invalid: " + std::string(e.what())});
   } catch (const coupling::CouplingError& e) {
-    throw ScenarioError({def.file + ": the coupling is invalid: " + std::string(e.what())});
+    throw ScenarioError({buildProblemLocation(def, BuildStage::Coupling, e.what()) + "the coupling is invalid: " + std::string(e.what())});
   }
 }
 
@@ -781,6 +784,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   }
   const RunProfile profile = collectProfile(world.profile(), sim->profile(), writer->profile(), timers, wallTime, report.steps);
   s.push_back(profileSummary(profile));
+  if (!def.overrides.empty()) s.push_back(overridesSummary(def.overrides));  // agridem --set
   if (options.printProfile) log << formatProfile(profile);
   // The CSV and the XDMF file first, the summary last: a summary never says completed beside
   // a file that could not be written.

@@ -164,6 +164,7 @@ struct TestSpec {
 /// Solver settings.
 struct SolverSpec {
   std::optional<double> timeStep;   ///< (unit: s); empty: "auto"
+  SourceRef timeStepRef;            ///< where solver.time_step was given, for the build's messages
   double autoFraction = 1.0;        ///< auto: dt = this x dem's recommended step
   double duration = 1.0;            ///< simulated time (unit: s); +infinity: until `stop`
   std::string stopPart;             ///< stop when this kinematic part has moved stopDisplacement
@@ -193,6 +194,7 @@ struct ScenarioDef {
   std::string description;
   std::string file;                 ///< the main file as given
   std::vector<std::pair<std::string, std::string>> sources;  ///< every file read, with its text
+  std::vector<std::pair<std::string, std::string>> overrides;  ///< (key path, value) set over the files (--set), in order
   std::vector<MaterialSpec> materials;
   ContactSpec particleContact;
   ContactSpec geometryContact;

@@ -9,8 +9,10 @@
 #include <limits>
 #include <sstream>
 
+#include "apps/input_file.h"
 #include "apps/units.h"
 #include "apps/map_reader.h"
+#include "apps/mesh_report.h"
 #include "apps/yaml_tree.h"
 #include "machine/mesh_import.h"
 
@@ -57,10 +59,21 @@ namespace {
 namespace fs = std::filesystem;
 using namespace yaml_detail;
 
-// (file, line) of a message "file:line: ...", for sorting.
+// (file, line) of a message "file:line: ..." (or "--set N: ...", sorted after the files), for sorting.
 std::pair<std::string, int> lineKey(const std::string& message) {
   const size_t colon = message.find(':');
   if (colon == std::string::npos) return {message, 0};
+  if (message.compare(0, 2, "--") == 0) {
+    const size_t space = message.find(' ');
+    int position = 0;
+    try {
+      position = std::stoi(message.substr(space + 1, colon - space - 1));
+    } catch (const std::exception&) {
+      position = 0;
+    }
+    // "\x7f" sorts after every file name: the command line is read after the files.
+    return {"\x7f" + message.substr(0, space), position};
+  }
   const size_t next = message.find(':', colon + 1);
   int line = 0;
   try {
@@ -122,7 +135,7 @@ class ScenarioParser {
       else if (e)
         m.youngsModulus = *e;
       else if (v.find("youngs_modulus") == nullptr && v.find("shear_modulus") == nullptr)
-        m_problems.add(v, p + ".shear_modulus", "missing required key (or youngs_modulus)");
+        m_problems.addMissing(v, {"shear_modulus", "youngs_modulus"}, p + ".shear_modulus", "missing required key (or youngs_modulus)");
       r.finish();
       m_def.materials.push_back(m);
     });
@@ -356,6 +369,10 @@ class ScenarioParser {
       } else if (motion == "dynamic") {
         part.motion = PartMotion::Dynamic;
         part.density = r.quantity("density", dim::kDensity, kPositive, false);
+        if (part.density && !partDensityProblem(*part.density).empty()) {
+          m_problems.addValue(*v.find("density"), p + ".density", partDensityProblem(*part.density));
+          part.density.reset();
+        }
         part.mass = r.quantity("mass", dim::kMass, kPositive, false);
         if (part.mass) {
           part.centerOfMass = r.vec3("center_of_mass", dim::kLength, true).value_or(dem::Vec3::Zero());
@@ -367,7 +384,7 @@ class ScenarioParser {
         }
         if (part.density && part.mass) m_problems.add(v, p, "give density or mass, not both");
         if (!part.density && !part.mass && v.find("density") == nullptr && v.find("mass") == nullptr)
-          m_problems.add(v, p + ".density", "missing required key (or mass) for a dynamic part");
+          m_problems.addMissing(v, {"density", "mass"}, p + ".density", "missing required key (or mass) for a dynamic part");
         if (const YamlNode* h = r.map("hinge", false)) {
           part.hinged = true;
           MapReader hr(*h, p + ".hinge", m_problems);
@@ -393,6 +410,7 @@ class ScenarioParser {
     SolverSpec& s = m_def.solver;
     MapReader r(*n, "solver", m_problems);
     if (const YamlNode* dt = r.require("time_step")) {
+      s.timeStepRef = SourceRef{dt->file, dt->line, "solver.time_step"};
       if (!(dt->kind == Kind::Scalar && dt->scalar == "auto"))
         s.timeStep = r.readQuantity(*dt, "solver.time_step", dim::kTime, kPositive);
     }
@@ -406,8 +424,8 @@ class ScenarioParser {
       s.stopDisplacement = sr.quantity("displacement", dim::kLength, kPositive, true).value_or(0.0);
       sr.finish();
     }
-    if (!duration && n->find("stop") == nullptr)
-      m_problems.add(*n, "solver.duration", "missing required key (or solver.stop)");
+    if (!duration && n->find("duration") == nullptr && n->find("stop") == nullptr)
+      m_problems.addMissing(*n, {"duration", "stop"}, "solver.duration", "missing required key (or solver.stop)");
     if (!duration) s.duration = std::numeric_limits<double>::infinity();  // until the stop
     s.gravity = r.vec3("gravity", dim::kAcceleration, false).value_or(s.gravity);
     s.skin = r.quantity("skin", dim::kLength, kNonNegative, 0.0);
@@ -511,7 +529,7 @@ class ScenarioParser {
                          std::string("an internode needs a bond type named \"") + name + "\" in bond_types");
       }
     } else if (m_def.templates.empty()) {
-      m_problems.add(m_doc.root, "templates", "missing required key (particle templates)");
+      m_problems.addMissing(m_doc.root, {"templates"}, "templates", "missing required key (particle templates)");
     }
     if (m_def.name.empty()) m_def.name = fs::path(m_doc.root.file).stem().string();
   }
@@ -544,10 +562,10 @@ class ScenarioParser {
     const double size = specimenSize();
     for (PartSpec& part : m_def.parts) {
       if (part.meshFile.empty() || part.unitToMetre <= 0.0) continue;
-      const std::string where = part.meshRef.file + ":" + std::to_string(part.meshRef.line) + ": " +
+      const std::string where = sourceLocation(part.meshRef.file, part.meshRef.line) + ": " +
                                 part.meshRef.path + " = " + part.meshAsWritten + ": ";
-      if (!fs::is_regular_file(part.meshFile)) {
-        m_problems.list.push_back(where + "file not found (" + part.meshFile + ")");
+      if (const std::string reason = unreadableFileReason(part.meshFile); !reason.empty()) {
+        m_problems.list.push_back(where + "cannot read " + part.meshFile + ": " + reason);
         continue;
       }
       try {
@@ -589,14 +607,20 @@ ScenarioDef finishLoad(const YamlDocument& doc, std::vector<std::string>& proble
     for (const KeyOverride& o : options.overrides) {
       std::string error;
       if (!applyOverride(overridden.root, o, error))
-        problems.push_back(o.file + ":" + std::to_string(o.line) + ": " + o.path + " = " + o.value + ": " + error);
+        problems.push_back(sourceLocation(o.file, o.line) + ": " + o.path + " = " + o.value + ": " + error);
     }
     // The tree is whole without the overrides that could not be set: the file's and the other
     // overrides' problems are reported with theirs.
+    // The values set are part of the scenario as read: the result file keeps them beside the
+    // files' texts (as "path = value" lines under the overrides' file name, e.g. "--set").
+    std::string setText;
+    for (const KeyOverride& o : options.overrides) setText += o.path + " = " + o.value + "\n";
+    overridden.sources.emplace_back(options.overrides.front().file, setText);
     ScenarioParser parser(overridden, baseDir, options);
     ScenarioDef def = parser.parse(problems);
     if (!problems.empty()) throw ScenarioError(problems);
     def.file = file;
+    for (const KeyOverride& o : options.overrides) def.overrides.emplace_back(o.path, o.value);
     return def;
   }
   ScenarioParser parser(doc, baseDir, options);

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "apps/input_file.h"
 #include "apps/map_reader.h"
 #include "apps/output_h5.h"
 #include "apps/runner.h"
@@ -174,11 +175,11 @@ void parseVary(const YamlNode* n, StudyDef& s, Problems& problems, bool forCalib
 std::vector<std::pair<double, double>> readTwoColumnCsv(const std::string& path, const YamlNode& at,
                                                         const std::string& where, Problems& problems) {
   std::vector<std::pair<double, double>> points;
-  std::ifstream in(path);
-  if (!in) {
-    problems.addValue(at, where, "cannot read the file (" + path + ")");
+  if (const std::string reason = unreadableFileReason(path); !reason.empty()) {
+    problems.addValue(at, where, "cannot read " + path + ": " + reason);
     return points;
   }
+  std::ifstream in(path);
   std::string line;
   int lineNumber = 0;
   while (std::getline(in, line)) {
@@ -305,8 +306,8 @@ StudyDef loadStudy(const std::string& path, bool forCalibration) {
 
   // The base scenario first: its test kind decides the outputs there are.
   s.scenarioPath = (fs::path(studyDir) / *scenario).lexically_normal().string();
-  if (!fs::is_regular_file(s.scenarioPath)) {
-    problems.addValue(*doc.root.find("scenario"), "scenario", "file not found (" + s.scenarioPath + ")");
+  if (const std::string reason = unreadableFileReason(s.scenarioPath); !reason.empty()) {
+    problems.addValue(*doc.root.find("scenario"), "scenario", "cannot read " + s.scenarioPath + ": " + reason);
     throw ScenarioError(problems.list);
   }
   const ScenarioDef base = loadScenario(s.scenarioPath);

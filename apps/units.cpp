@@ -215,6 +215,11 @@ QuantityParse parseQuantity(std::string_view text) {
     q.value = number * factor;
     q.dimension = d;
     q.hadUnit = true;
+    // "1e308 GPa" is finite as written but not in SI.
+    if (!std::isfinite(q.value)) {
+      result.error = "too large (beyond the range of a number in SI units)";
+      return result;
+    }
   }
   result.quantity = q;
   return result;

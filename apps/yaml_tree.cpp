@@ -1,18 +1,25 @@
 // yaml-cpp -> YamlNode, includes and merging.
 #include "apps/yaml_tree.h"
 
+#include <algorithm>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
+
+#include "apps/input_file.h"
 
 namespace app {
 namespace {
 
 namespace fs = std::filesystem;
 
-YamlNode convert(const YAML::Node& node, const std::string& file) {
+// yaml-cpp's node -> YamlNode. A key given twice in one map is refused here (yaml-cpp keeps
+// both, and which one a reader then sees is an accident); the first is kept. `path` is the
+// key path of `node`, for messages.
+YamlNode convert(const YAML::Node& node, const std::string& file, const std::string& path,
+                 std::vector<std::string>& errors) {
   YamlNode out;
   out.file = file;
   out.line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
@@ -23,17 +30,37 @@ YamlNode convert(const YAML::Node& node, const std::string& file) {
       break;
     case YAML::NodeType::Sequence:
       out.kind = YamlNode::Kind::Sequence;
-      for (const YAML::Node& item : node) out.items.push_back(convert(item, file));
+      for (const YAML::Node& item : node)
+        out.items.push_back(convert(item, file, path + "[" + std::to_string(out.items.size()) + "]", errors));
       break;
-    case YAML::NodeType::Map:
+    case YAML::NodeType::Map: {
       out.kind = YamlNode::Kind::Map;
+      std::vector<int> keyLines;  // of out.entries, for the message of a second copy
       for (const auto& kv : node) {
-        YamlNode value = convert(kv.second, file);
+        const int keyLine = kv.first.Mark().line + 1;
+        if (!kv.first.IsScalar()) {
+          errors.push_back(file + ":" + std::to_string(keyLine) + ": " + (path.empty() ? "the top level" : path) +
+                           ": a key must be a plain name, not a list or a map");
+          continue;
+        }
+        const std::string& key = kv.first.Scalar();
+        const std::string keyPath = path.empty() ? key : path + "." + key;
+        bool twice = false;
+        for (size_t i = 0; i < out.entries.size() && !twice; ++i) {
+          if (out.entries[i].first != key) continue;
+          twice = true;
+          errors.push_back(file + ":" + std::to_string(keyLine) + ": key '" + keyPath + "' given twice (first at " +
+                           file + ":" + std::to_string(keyLines[i]) + ")");
+        }
+        if (twice) continue;
+        YamlNode value = convert(kv.second, file, keyPath, errors);
         // A key with no value ("key:") has no mark of its own; use the key's line.
-        if (value.kind == YamlNode::Kind::Null) value.line = kv.first.Mark().line + 1;
-        out.entries.emplace_back(kv.first.Scalar(), std::move(value));
+        if (value.kind == YamlNode::Kind::Null) value.line = keyLine;
+        out.entries.emplace_back(key, std::move(value));
+        keyLines.push_back(keyLine);
       }
       break;
+    }
     default:
       out.kind = YamlNode::Kind::Null;
       break;
@@ -41,13 +68,57 @@ YamlNode convert(const YAML::Node& node, const std::string& file) {
   return out;
 }
 
-// Merges `over` into `base`: maps key by key, anything else replaces.
+// Records that `key` was removed (or left out) by a `~` at `at`, in the map `base`.
+void recordRemoved(YamlNode& base, const std::string& key, const std::string& file, int line) {
+  for (YamlNode::Removed& r : base.removed)
+    if (r.key == key) {
+      r.file = file;
+      r.line = line;
+      return;
+    }
+  base.removed.push_back({key, file, line});
+}
+
+// `node` with every map entry that is null (`key: ~`, `key:`) taken out and remembered in its
+// map's `removed`: a null with nothing under it is simply absent.
+YamlNode withoutNulls(const YamlNode& node) {
+  YamlNode out = node;
+  if (out.kind == YamlNode::Kind::Sequence) {
+    for (YamlNode& item : out.items) item = withoutNulls(item);
+  } else if (out.kind == YamlNode::Kind::Map) {
+    out.entries.clear();
+    for (const auto& [key, value] : node.entries) {
+      if (value.kind == YamlNode::Kind::Null) recordRemoved(out, key, value.file, value.line);
+      else out.entries.emplace_back(key, withoutNulls(value));
+    }
+  }
+  return out;
+}
+
+// Removes `key` from the map `base` (a `~` over it) and remembers where.
+void removeKey(YamlNode& base, const std::string& key, const std::string& file, int line) {
+  base.entries.erase(std::remove_if(base.entries.begin(), base.entries.end(),
+                                    [&key](const auto& entry) { return entry.first == key; }),
+                     base.entries.end());
+  recordRemoved(base, key, file, line);
+}
+
+// Merges `over` into `base`: maps key by key, anything else replaces; a null in `over` (or a
+// key `over` removed) removes the key from `base`.
 void mergeInto(YamlNode& base, const YamlNode& over) {
   if (base.kind != YamlNode::Kind::Map || over.kind != YamlNode::Kind::Map) {
-    base = over;
+    base = withoutNulls(over);
     return;
   }
+  for (const YamlNode::Removed& r : over.removed) removeKey(base, r.key, r.file, r.line);
   for (const auto& [key, value] : over.entries) {
+    if (value.kind == YamlNode::Kind::Null) {
+      removeKey(base, key, value.file, value.line);
+      continue;
+    }
+    base.removed.erase(std::remove_if(base.removed.begin(), base.removed.end(),
+                                      [&key](const YamlNode::Removed& r) { return r.key == key; }),
+                       base.removed.end());
     bool found = false;
     for (auto& [baseKey, baseValue] : base.entries) {
       if (baseKey == key) {
@@ -56,23 +127,39 @@ void mergeInto(YamlNode& base, const YamlNode& over) {
         break;
       }
     }
-    if (!found) base.entries.emplace_back(key, value);
+    if (!found) base.entries.emplace_back(key, withoutNulls(value));
   }
 }
 
-YamlDocument loadImpl(const std::string& text, const std::string& name, const std::string& baseDir,
-                      std::vector<std::string>& errors, std::vector<std::string>& stack);
+// Where each YAML document of a text starts (1-based line of its '---', or of its first token).
+class DocumentStarts : public YAML::EventHandler {
+ public:
+  std::vector<int> lines;
+  void OnDocumentStart(const YAML::Mark& mark) override { lines.push_back(mark.line + 1); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+};
 
-YamlDocument loadFileImpl(const std::string& path, const std::string& label,
-                          std::vector<std::string>& errors, std::vector<std::string>& stack) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    errors.push_back(label + ": cannot read the file");
-    return {};
+// The line of a second YAML document in `text`, or 0 when there is one document (or none).
+// YAML::Load reads the first document and ignores the rest, so they are counted apart.
+int secondDocumentLine(const std::string& text) {
+  std::istringstream in(text);
+  YAML::Parser parser(in);
+  DocumentStarts starts;
+  try {
+    while (starts.lines.size() < 2 && parser.HandleNextDocument(starts)) {
+    }
+  } catch (const YAML::Exception& e) {
+    // The first document parsed (YAML::Load said so): the error is in a later one.
+    if (starts.lines.size() < 2) return e.mark.line + 1;
   }
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return loadImpl(buffer.str(), label, fs::path(path).parent_path().string(), errors, stack);
+  return starts.lines.size() > 1 ? starts.lines[1] : 0;
 }
 
 YamlDocument loadImpl(const std::string& text, const std::string& name, const std::string& baseDir,
@@ -86,7 +173,12 @@ YamlDocument loadImpl(const std::string& text, const std::string& name, const st
     errors.push_back(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
     return doc;
   }
-  YamlNode root = convert(yaml, name);
+  if (const int second = secondDocumentLine(text); second > 0) {
+    errors.push_back(name + ":" + std::to_string(second) +
+                     ": a second YAML document ('---') is not allowed; one scenario per file");
+    return doc;
+  }
+  YamlNode root = convert(yaml, name, "", errors);
   if (root.kind == YamlNode::Kind::Null) {
     root.kind = YamlNode::Kind::Map;
     root.line = 1;
@@ -113,29 +205,29 @@ YamlDocument loadImpl(const std::string& text, const std::string& name, const st
     else if (value.kind == YamlNode::Kind::Sequence)
       for (const YamlNode& item : value.items) names.push_back(&item);
     for (const YamlNode* n : names) {
+      const std::string where = name + ":" + std::to_string(n->line) + ": include = " + n->brief() + ": ";
       if (n->kind != YamlNode::Kind::Scalar || n->scalar.empty()) {
-        errors.push_back(name + ":" + std::to_string(n->line) + ": include = " + n->brief() +
-                         ": must be a file name or a list of file names");
+        errors.push_back(where + "must be a file name or a list of file names");
         continue;
       }
       const fs::path target = baseDir.empty() ? fs::path(n->scalar) : fs::path(baseDir) / n->scalar;
       const std::string label = target.lexically_normal().string();
+      std::string includedText, reason;
+      if (!readInputFile(target.string(), includedText, reason)) {
+        errors.push_back(where + "cannot read " + label + ": " + reason);
+        continue;
+      }
       std::error_code ec;
-      const std::string canonical = fs::weakly_canonical(target, ec).string();
+      std::string canonical = fs::weakly_canonical(target, ec).string();
+      if (ec) canonical = label;
       bool cycle = false;
       for (const std::string& s : stack) cycle = cycle || s == canonical;
       if (cycle) {
-        errors.push_back(name + ":" + std::to_string(n->line) + ": include = " + n->scalar +
-                         ": include cycle (the file includes itself)");
-        continue;
-      }
-      if (!fs::is_regular_file(target)) {
-        errors.push_back(name + ":" + std::to_string(n->line) + ": include = " + n->scalar +
-                         ": file not found (" + label + ")");
+        errors.push_back(where + "include cycle (the file includes itself)");
         continue;
       }
       stack.push_back(canonical);
-      YamlDocument sub = loadFileImpl(target.string(), label, errors, stack);
+      YamlDocument sub = loadImpl(includedText, label, target.parent_path().string(), errors, stack);
       stack.pop_back();
       mergeInto(merged, sub.root);
       for (auto& s : sub.sources) doc.sources.push_back(std::move(s));
@@ -161,6 +253,12 @@ const YamlNode* YamlNode::find(const std::string& key) const {
   return nullptr;
 }
 
+const YamlNode::Removed* YamlNode::findRemoved(const std::string& key) const {
+  for (const Removed& r : removed)
+    if (r.key == key) return &r;
+  return nullptr;
+}
+
 std::string YamlNode::brief() const {
   switch (kind) {
     case Kind::Scalar: return scalar;
@@ -183,16 +281,27 @@ std::string YamlNode::brief() const {
 }
 
 YamlDocument loadYamlDocument(const std::string& path, std::vector<std::string>& errors) {
+  std::string text, reason;
+  if (!readInputFile(path, text, reason)) {
+    errors.push_back(path + ": cannot read the file: " + reason);
+    return {};
+  }
   std::vector<std::string> stack;
   std::error_code ec;
-  stack.push_back(fs::weakly_canonical(path, ec).string());
-  return loadFileImpl(path, path, errors, stack);
+  std::string canonical = fs::weakly_canonical(path, ec).string();
+  stack.push_back(ec ? fs::path(path).lexically_normal().string() : canonical);
+  return loadImpl(text, path, fs::path(path).parent_path().string(), errors, stack);
 }
 
 YamlDocument loadYamlText(const std::string& text, const std::string& name,
                           const std::string& baseDir, std::vector<std::string>& errors) {
   std::vector<std::string> stack;
   return loadImpl(text, name, baseDir, errors, stack);
+}
+
+std::string sourceLocation(const std::string& file, int line) {
+  const bool option = file.size() > 2 && file.compare(0, 2, "--") == 0;
+  return file + (option ? " " : ":") + std::to_string(line);
 }
 
 bool splitKeyPath(const std::string& path, std::vector<KeyPathSegment>& segments, std::string& error) {

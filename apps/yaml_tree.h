@@ -19,6 +19,18 @@ struct YamlNode {
   std::string file;                                       ///< file the node was read from
   int line = 0;                                           ///< 1-based line in `file`
 
+  /// A map key set to `~` (YAML null): absent from `entries`, remembered where it was written
+  /// so that a required key removed this way is reported at the line of the `~`.
+  struct Removed {
+    std::string key;
+    std::string file;
+    int line = 0;
+  };
+  std::vector<Removed> removed;                           ///< Kind::Map: keys removed by `~`
+
+  /// Where `key` was removed by `~` in this map, or nullptr.
+  const Removed* findRemoved(const std::string& key) const;
+
   /// Map entry by key, or nullptr.
   const YamlNode* find(const std::string& key) const;
   /// Short text of the node for messages: the scalar, "[...]" or "{...}".
@@ -33,9 +45,11 @@ struct YamlDocument {
 
 /// Reads `path` and its includes. A top-level key `include` (a file name or a list of them,
 /// relative to the including file) loads those files first; the including file's keys are then
-/// merged over them: maps merge key by key at every depth, any other value replaces.
-/// Problems (unreadable file, YAML syntax, include cycle, bad include value) are appended to
-/// `errors` as `file:line: rule`; the tree is then partial.
+/// merged over them: maps merge key by key at every depth, any other value replaces, and a
+/// key set to `~` (null) removes what the includes gave it (a null with nothing under it is
+/// simply absent). Problems (unreadable file with the system's reason, YAML syntax, a key
+/// given twice in one map of one file, a second YAML document, include cycle, bad include
+/// value) are appended to `errors` as `file:line: rule`; the tree is then partial.
 YamlDocument loadYamlDocument(const std::string& path, std::vector<std::string>& errors);
 
 /// Same, from text in memory (`name` labels messages; includes are relative to `baseDir`).
@@ -52,6 +66,11 @@ struct KeyOverride {
   std::string file;
   int line = 0;
 };
+
+/// "file:line" of a place in the input, for messages. A value given on the command line has
+/// the option as its file and its position as the line (the 2nd `--set`: file "--set", line 2)
+/// and reads "--set 2".
+std::string sourceLocation(const std::string& file, int line);
 
 /// One segment of a key path: a map key, or a list index when `key` is empty.
 struct KeyPathSegment {

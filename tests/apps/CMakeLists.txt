@@ -45,3 +45,10 @@ if(AGRIDEM_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # libstdc++'s std::regex (a false positive); the plain build keeps the warning.
   target_compile_options(apps_model_citations_test PRIVATE -Wno-maybe-uninitialized)
 endif()
+# Strict input (keys twice, a second document, `~` over an include, located filesystem errors,
+# densities) and `--set key.path=value`: in-process and through the program (a second or two).
+foreach(test strict_input set_override)
+  agridem_add_test(apps_${test}_test SOURCES ${test}_test.cpp LIBS agridem_io)
+  target_compile_definitions(apps_${test}_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+  add_dependencies(apps_${test}_test agridem)
+endforeach()

@@ -159,8 +159,8 @@ TEST(ScenarioYaml, UnknownNames) {
 
 TEST(ScenarioYaml, MeshProblems) {
   EXPECT_EQ(problemsOf(edited("tray: {mesh: meshes/tray.stl", "tray: {mesh: meshes/missing.stl")),
-            std::vector<std::string>{"test.yaml:18: parts.tray.mesh = meshes/missing.stl: file not found (" + kScenarioDir +
-                                     "/meshes/missing.stl)"});
+            std::vector<std::string>{"test.yaml:18: parts.tray.mesh = meshes/missing.stl: cannot read " + kScenarioDir +
+                                     "/meshes/missing.stl: No such file or directory"});
   // A unit forgotten: the millimetre mesh read as metres is 1000 times too large.
   EXPECT_EQ(problemsOf(edited("unit: mm, material", "unit: m, material")),
             std::vector<std::string>{"test.yaml:18: parts.tray.mesh = meshes/tray.stl: mesh is 120 m across against a "
@@ -246,7 +246,8 @@ TEST(ScenarioYaml, IncludesMergeAndNameTheRightFile) {
 
 TEST(ScenarioYaml, IncludeProblems) {
   EXPECT_EQ(problemsOf(std::string("include: nowhere.yaml\n") + kValid),
-            std::vector<std::string>{"test.yaml:1: include = nowhere.yaml: file not found (" + kScenarioDir + "/nowhere.yaml)"});
+            std::vector<std::string>{"test.yaml:1: include = nowhere.yaml: cannot read " + kScenarioDir +
+                                     "/nowhere.yaml: No such file or directory"});
 }
 
 TEST(ScenarioYaml, IncludeCycle) {

@@ -162,7 +162,8 @@ TEST(StudyFile, LocatedMessages) {
             cq.end())
       << ::testing::PrintToString(cq);
   EXPECT_NE(std::find_if(cq.begin(), cq.end(), [&](const std::string& m) {
-              return m.rfind(atK + "5: targets.forse_N.curve = nowhere.csv: cannot read the file", 0) == 0;
+              return m == atK + "5: targets.forse_N.curve = nowhere.csv: cannot read " +
+                              (k.parent_path() / "nowhere.csv").string() + ": No such file or directory";
             }),
             cq.end())
       << ::testing::PrintToString(cq);
