@@ -606,7 +606,9 @@ ScenarioDef finishLoad(const YamlDocument& doc, std::vector<std::string>& proble
     YamlDocument overridden = doc;
     for (const KeyOverride& o : options.overrides) {
       std::string error;
-      if (!applyOverride(overridden.root, o, error))
+      // A null ("~") removes the key, as "key: ~" in a file over an include does.
+      const bool removed = isNullText(o.value);
+      if (!(removed ? removeAtKeyPath(overridden.root, o, error) : applyOverride(overridden.root, o, error)))
         problems.push_back(sourceLocation(o.file, o.line) + ": " + o.path + " = " + o.value + ": " + error);
     }
     // The tree is whole without the overrides that could not be set: the file's and the other

@@ -68,7 +68,7 @@ YamlNode convert(const YAML::Node& node, const std::string& file, const std::str
   return out;
 }
 
-// Records that `key` was removed (or left out) by a `~` at `at`, in the map `base`.
+// Records in the map `base` that `key` was removed (or left out) by a `~` at file:line.
 void recordRemoved(YamlNode& base, const std::string& key, const std::string& file, int line) {
   for (YamlNode::Removed& r : base.removed)
     if (r.key == key) {
@@ -232,7 +232,8 @@ YamlDocument loadImpl(const std::string& text, const std::string& name, const st
       mergeInto(merged, sub.root);
       for (auto& s : sub.sources) doc.sources.push_back(std::move(s));
     }
-    if (value.kind != YamlNode::Kind::Scalar && value.kind != YamlNode::Kind::Sequence)
+    // "include: ~" includes nothing, as any null with nothing under it.
+    if (value.kind == YamlNode::Kind::Map)
       errors.push_back(name + ":" + std::to_string(value.line) + ": include = " + value.brief() +
                        ": must be a file name or a list of file names");
   }
@@ -397,6 +398,51 @@ bool applyOverride(YamlNode& root, const KeyOverride& o, std::string& error) {
   node->scalar = o.value;
   node->file = o.file;
   node->line = o.line;
+  return true;
+}
+
+bool isNullText(const std::string& text) {
+  return text.empty() || text == "~" || text == "null" || text == "Null" || text == "NULL";
+}
+
+bool removeAtKeyPath(YamlNode& root, const KeyOverride& o, std::string& error) {
+  std::vector<KeyPathSegment> segments;
+  if (!splitKeyPath(o.path, segments, error)) return false;
+  if (segments.back().index >= 0) {
+    error = "only a map key can be removed with ~, not a list item";
+    return false;
+  }
+  YamlNode* node = &root;
+  std::string walked;
+  for (size_t i = 0; i + 1 < segments.size(); ++i) {
+    const KeyPathSegment& seg = segments[i];
+    if (seg.index >= 0) {
+      if (node->kind != YamlNode::Kind::Sequence || static_cast<size_t>(seg.index) >= node->items.size()) {
+        error = walked + " has no item [" + std::to_string(seg.index) + "]";
+        return false;
+      }
+      node = &node->items[static_cast<size_t>(seg.index)];
+      walked.append(1, '[').append(std::to_string(seg.index)).append(1, ']');
+      continue;
+    }
+    if (node->kind != YamlNode::Kind::Map) {
+      error = (walked.empty() ? std::string("the top level") : walked + " = " + node->brief()) +
+              " is not a map: cannot hold the key \"" + seg.key + "\"";
+      return false;
+    }
+    YamlNode* child = nullptr;
+    for (auto& [k, v] : node->entries)
+      if (k == seg.key) child = &v;
+    if (child == nullptr) return true;  // nothing there to remove
+    node = child;
+    walked += (walked.empty() ? "" : ".") + seg.key;
+  }
+  if (node->kind != YamlNode::Kind::Map) {
+    error = (walked.empty() ? std::string("the top level") : walked + " = " + node->brief()) +
+            " is not a map: cannot hold the key \"" + segments.back().key + "\"";
+    return false;
+  }
+  removeKey(*node, segments.back().key, o.file, o.line);
   return true;
 }
 

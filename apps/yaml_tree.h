@@ -87,6 +87,15 @@ bool splitKeyPath(const std::string& path, std::vector<KeyPathSegment>& segments
 /// a segment cannot go through a scalar. Returns false with `error` set to the rule otherwise.
 bool applyOverride(YamlNode& root, const KeyOverride& o, std::string& error);
 
+/// True for the texts YAML reads as null in a plain scalar: "~", "null", "Null", "NULL" and "".
+bool isNullText(const std::string& text);
+
+/// Removes the map key at `o.path` from `root` as a `key: ~` written at (o.file, o.line) would
+/// (docs/scenarios.md, "Includes"): the key is then absent, and remembered there for messages.
+/// A key already absent is fine; the path must end in a map key and may not go through a
+/// scalar or past the end of a list. Returns false with `error` set to the rule otherwise.
+bool removeAtKeyPath(YamlNode& root, const KeyOverride& o, std::string& error);
+
 /// The node at `path`, or nullptr.
 const YamlNode* findKeyPath(const YamlNode& root, const std::string& path);
 

@@ -104,6 +104,16 @@ TEST(SetOption, BadValuesNameTheOptionItsPositionAndTheKey) {
             std::vector<std::string>{"--set 1: specimen.count[5] = 1: specimen.count has 3 items: no item [5]"});
   EXPECT_EQ(problemsWith({"materials.grain.poisson=0.7"}),
             std::vector<std::string>{"--set 1: materials.grain.poisson = 0.7: must be in (-1, 0.5)"});
+  // ~ removes a key, as in a file over an include.
+  EXPECT_EQ(problemsWith({"solver.duration=~"}),
+            std::vector<std::string>{"--set 1: solver.duration: missing required key (or solver.stop) (removed by ~ here)"});
+  EXPECT_EQ(problemsWith({"specimen.count[2]=~"}),
+            std::vector<std::string>{"--set 1: specimen.count[2] = ~: only a map key can be removed with ~, not a list item"});
+  EXPECT_EQ(problemsWith({"solver.duration.unit=~"}),
+            std::vector<std::string>{
+                "--set 1: solver.duration.unit = ~: solver.duration = 0.6 s is not a map: cannot hold the key \"unit\""});
+  EXPECT_EQ(problemsWith({"specimen.jitter=~", "no.such.key=~"}), std::vector<std::string>{});
+  EXPECT_DOUBLE_EQ(loadScenario(kDemo, withSets({"specimen.jitter=null"})).specimen.jitter, 0.0);  // its default
   // A file's problems come first, then the command line's, each in its order.
   const ScratchDir scratch("agridem_set_order");
   const fs::path bad = scratch.path() / "bad.yaml";

@@ -191,8 +191,18 @@ TEST(StrictInput, NullWithNothingIncludedIsAbsent) {
   EXPECT_EQ(def.description, "");
   EXPECT_DOUBLE_EQ(def.output.interval, 0.01);  // the default
   EXPECT_EQ(def.test.kind, TestKind::None);
-  // A null list item is no key to remove: it stays, for the schema to judge.
+  writeFile(dir / "no_include.yaml", "include: ~\n" + baseScenario());
+  EXPECT_EQ(problemsOfFile(dir / "no_include.yaml"), std::vector<std::string>{});
+  EXPECT_EQ(problemsOfText("include: {a: b}\n"),
+            std::vector<std::string>{"test.yaml:1: include = {...}: must be a file name or a list of file names"});
+  // Every way YAML writes a null.
   std::vector<std::string> errors;
+  const YamlDocument nulls = loadYamlText("a: ~\nb: null\nc: NULL\nd:\ne: 'null'\n", "t.yaml", "", errors);
+  EXPECT_TRUE(errors.empty());
+  ASSERT_EQ(nulls.root.entries.size(), 1u);  // only the quoted one is a text
+  EXPECT_EQ(nulls.root.entries[0].first, "e");
+  EXPECT_EQ(nulls.root.removed.size(), 4u);
+  // A null list item is no key to remove: it stays, for the schema to judge.
   const YamlDocument doc = loadYamlText("a: [1, ~]\n", "t.yaml", "", errors);
   EXPECT_TRUE(errors.empty());
   ASSERT_NE(findKeyPath(doc.root, "a[1]"), nullptr);
