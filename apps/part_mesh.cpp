@@ -2,16 +2,15 @@
 // files made while the scenario is loaded.
 #include "apps/part_mesh.h"
 
-#include <filesystem>
 #include <sstream>
 
+#include "apps/input_file.h"
 #include "machine/mesh_assembly.h"
 
 namespace app {
 
 namespace {
 
-namespace fs = std::filesystem;
 
 // "file:line: parts.arm.meshes[1].mesh = blade.obj: ", the start of a message about one item.
 std::string itemPrefix(const PartMeshSpec& item) {
@@ -64,8 +63,8 @@ void checkPartMeshFiles(const PartSpec& part, double specimenSize, std::vector<s
   for (const PartMeshSpec& item : part.meshes) {
     if (item.file.empty() || item.unitToMetre <= 0.0) continue;  // reported where read
     const std::string where = itemPrefix(item);
-    if (!fs::is_regular_file(item.file)) {
-      problems.push_back(where + "file not found (" + item.file + ")");
+    if (const std::string reason = unreadableFileReason(item.file); !reason.empty()) {
+      problems.push_back(where + "cannot read " + item.file + ": " + reason);
       continue;
     }
     try {

@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "apps/run_stages.h"
+#include "apps/set_option.h"
 #include "apps/run_values.h"
 #include "dem/dem.h"
 #include "machine/machine.h"
@@ -109,6 +110,7 @@ void finishRun(RunState& run) {
   const RunProfile profile =
       collectProfile(world.profile(), run.sim->profile(), run.writer->profile(), run.timers, run.loopSeconds, report.steps);
   s.push_back(profileSummary(profile));
+  if (!def.overrides.empty()) s.push_back(overridesSummary(def.overrides));  // agridem --set
   if (run.options.printProfile) run.log << formatProfile(profile);
 
   // The CSV and the XDMF file first, the summary last: a summary never says completed beside

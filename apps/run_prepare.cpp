@@ -8,9 +8,11 @@
 #include <random>
 #include <sstream>
 
+#include "apps/build_problem.h"
 #include "apps/part_mesh.h"
 #include "apps/run_stages.h"
 #include "apps/setup_check.h"
+#include "apps/yaml_tree.h"
 #include "dem/dem.h"
 #include "dem/specimen.h"
 #include "machine/mesh_import.h"
@@ -18,7 +20,7 @@
 namespace app {
 namespace {
 
-std::string at(const SourceRef& r) { return r.file + ":" + std::to_string(r.line) + ": "; }
+std::string at(const SourceRef& r) { return sourceLocation(r.file, r.line) + ": "; }
 
 /// Writes a scenario's bond-type block into the DEM's bond type `t` (`model`: the scenario's
 /// bond law); fields the scenario does not give keep their value in `t`.
@@ -272,7 +274,8 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options) {
         << est.hertzContactTime << " s)";
       out.notes.push_back(s.str());
     } catch (const std::exception& e) {
-      throw ScenarioError({def.file + ": solver.time_step = auto: " + e.what()});
+      throw ScenarioError({sourceLocation(def.solver.timeStepRef.file, def.solver.timeStepRef.line) +
+                          ": solver.time_step = auto: " + e.what()});
     }
   }
   // Extent of the specimen along the test direction (compression: the diameter).
@@ -297,11 +300,14 @@ std::unique_ptr<coupling::Simulation> build(const ScenarioDef& def, const Prepar
   try {
     return std::make_unique<coupling::Simulation>(p.sim);
   } catch (const dem::DefinitionError& e) {
-    throw ScenarioError({def.file + ": the particle system is invalid:\n" + std::string(e.what())});
+    throw ScenarioError({buildProblemLocation(def, BuildStage::ParticleSystem, e.what()) +
+                        "the particle system is invalid:\n" + std::string(e.what())});
   } catch (const machine::MachineError& e) {
-    throw ScenarioError({def.file + ": a machine part is invalid: " + std::string(e.what())});
+    throw ScenarioError({buildProblemLocation(def, BuildStage::Machine, e.what()) + "a machine part is invalid: " +
+                        std::string(e.what())});
   } catch (const coupling::CouplingError& e) {
-    throw ScenarioError({def.file + ": the coupling is invalid: " + std::string(e.what())});
+    throw ScenarioError({buildProblemLocation(def, BuildStage::Coupling, e.what()) + "the coupling is invalid: " +
+                        std::string(e.what())});
   }
 }
 

@@ -66,3 +66,10 @@ agridem_add_test(apps_watch_run_test SOURCES watch_run_test.cpp LIBS agridem_io)
 # Parts made of several meshes: the union against a pre-joined file, the inch OBJ blade example
 # (a 3-step run), includes, messages (about 2 s).
 agridem_add_test(apps_part_meshes_test SOURCES part_meshes_test.cpp LIBS agridem_io)
+# Strict input (keys twice, a second document, `~` over an include, located filesystem errors,
+# densities) and `--set key.path=value`: in-process and through the program (a second or two).
+foreach(test strict_input set_override)
+  agridem_add_test(apps_${test}_test SOURCES ${test}_test.cpp LIBS agridem_io)
+  target_compile_definitions(apps_${test}_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
+  add_dependencies(apps_${test}_test agridem)
+endforeach()

@@ -190,8 +190,8 @@ TEST(PartMeshes, BadItemsNamedWithFileLineAndKey) {
   EXPECT_EQ(problemsOf(scenarioWith(item + "{unit: mm}\n")),
             std::vector<std::string>{"test.yaml:13: parts.tray.meshes[1].mesh: missing required key"});
   EXPECT_EQ(problemsOf(scenarioWith(item + "{mesh: missing.stl, unit: mm}\n")),
-            std::vector<std::string>{"test.yaml:13: parts.tray.meshes[1].mesh = missing.stl: file not found (" + kScenarioDir +
-                                     "/missing.stl)"});
+            std::vector<std::string>{"test.yaml:13: parts.tray.meshes[1].mesh = missing.stl: cannot read " + kScenarioDir +
+                                     "/missing.stl: No such file or directory"});
   EXPECT_EQ(problemsOf(scenarioWith(item + "{mesh: " + blade + ", unit: mm, scale: -2}\n")),
             std::vector<std::string>{"test.yaml:13: parts.tray.meshes[1].scale = -2: must be > 0"});
   EXPECT_EQ(problemsOf(scenarioWith(item + "{mesh: " + blade + ", unit: mm, scale: inf}\n")).size(), 1u);
