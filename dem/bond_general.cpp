@@ -164,19 +164,14 @@ void breakBond(WorldState& s, int k, BondBlock& blk, int lane, const BondKernelO
   --bt.intactCount;
   totals.breakage += out.energy;
   // From now on the two particles meet through the contact law: their sphere pairs leave the
-  // exclusions, and those in the neighbour list lose their mark (the list stays valid: it holds
-  // every pair within reach, bonded or not; dem/neighbor_grid.cpp).
+  // exclusions and join the neighbour list (which leaves bonded pairs out), without a rebuild
+  // (dem/neighbor_grid.cpp, insertUnbondedPair).
   for (int i = s.firstSphere[a]; i < s.firstSphere[a + 1]; ++i) {
     for (int j = s.firstSphere[b]; j < s.firstSphere[b + 1]; ++j) {
       auto it = std::lower_bound(s.excludedPairs.begin(), s.excludedPairs.end(), pairKey(i, j));
-      if (it != s.excludedPairs.end() && *it == pairKey(i, j)) s.excludedPairs.erase(it);
-      const int lo = std::min(i, j), hi = std::max(i, j);
-      if (static_cast<size_t>(lo) + 1 < s.pairStart.size()) {
-        const int* rowBegin = s.pairOther.data() + s.pairStart[lo];
-        const int* rowEnd = s.pairOther.data() + s.pairStart[lo + 1];
-        const int* found = std::lower_bound(rowBegin, rowEnd, hi);
-        if (found != rowEnd && *found == hi) s.pairBonded[static_cast<size_t>(found - s.pairOther.data())] = 0;
-      }
+      if (it == s.excludedPairs.end() || *it != pairKey(i, j)) continue;
+      s.excludedPairs.erase(it);
+      insertUnbondedPair(s, i, j);
     }
   }
 }

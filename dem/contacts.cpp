@@ -181,7 +181,6 @@ void singleSpherePairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t
   const double* radius = s.radius.data();
   const int* pairStart = s.pairStart.data();
   const int* pairOther = s.pairOther.data();
-  const uint8_t* pairBonded = s.pairBonded.data();
   Vec3* pairShear = s.pairShear.data();
   ContactBatch batch;
   for (int i = rowBegin; i < rowEnd; ++i) {
@@ -191,10 +190,6 @@ void singleSpherePairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t
     const double ri = radius[i];
     const int materialRow = s.sphereMaterial[i] * s.materialCount;
     for (int k = pairStart[i]; k < kEnd; ++k) {
-      if (pairBonded[k]) {  // held by a bond: no contact
-        if constexpr (Deferred) s.pairTouching[k] = 0;
-        continue;
-      }
       const int j = pairOther[k];
       const double touch = ri + radius[j];
       const double dist2 = (spherePos[j] - pi).squaredNorm();
@@ -234,10 +229,6 @@ void generalPairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
     const double ri = s.radius[i];
     const int oi = s.owner[i];
     for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
-      if (s.pairBonded[k]) {  // held by a bond: no contact
-        if constexpr (Deferred) s.pairTouching[k] = 0;
-        continue;
-      }
       const int j = s.pairOther[k];
       const Vec3 d = s.spherePos[j] - pi;
       const double rj = s.radius[j];
@@ -317,24 +308,44 @@ void gatherPairLoads(WorldState& s, int begin, int end, bool rolling) {
   }
 }
 
+/// Adds chunk c's sums and extremes to the stage's.
+void addChunkTotals(const PairTotals& c, PairTotals& t) {
+  t.contactCount += c.contactCount;
+  t.maxStiffness = std::max(t.maxStiffness, c.maxStiffness);
+  t.maxOverlapRatio = std::max(t.maxOverlapRatio, c.maxOverlapRatio);
+  t.normalElastic += c.normalElastic;
+  t.tangentialElastic += c.tangentialElastic;
+  t.normalDamping += c.normalDamping;
+  t.tangentialDamping += c.tangentialDamping;
+  t.friction += c.friction;
+  t.rolling += c.rolling;
+}
+
 }  // namespace
 
 void computePairForces(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
   const int chunkCount = (sphereCount + kPairChunkSpheres - 1) / kPairChunkSpheres;
-  std::vector<PairTotals> chunkTotals(static_cast<size_t>(chunkCount));
   auto rowsOf = [&](int chunk, int* begin, int* end) {
     *begin = chunk * kPairChunkSpheres;
     *end = std::min(sphereCount, *begin + kPairChunkSpheres);
   };
+  PairTotals t;
+  t.maxStiffness = s.maxStiffnessPerMass;
+  t.maxOverlapRatio = s.maxOverlapRatio;
   const int threads = stageThreads(s, sphereCount);
   if (threads <= 1) {
+    // Each chunk's sums added as soon as it is done: the order of the several threads' way,
+    // without a vector of chunk sums per step.
     for (int c = 0; c < chunkCount; ++c) {
       int begin = 0, end = 0;
       rowsOf(c, &begin, &end);
-      pairRows<false>(s, begin, end, chunkTotals[c]);
+      PairTotals chunk;
+      pairRows<false>(s, begin, end, chunk);
+      addChunkTotals(chunk, t);
     }
   } else {
+    std::vector<PairTotals> chunkTotals(static_cast<size_t>(chunkCount));
     const size_t pairCount = s.pairOther.size();
     s.pairTouching.resize(pairCount);
     s.pairLoadForceOnJ.resize(pairCount);
@@ -361,20 +372,7 @@ void computePairForces(WorldState& s) {
       splitRange(particleCount, parts, part, 1, &begin, &end);
       gatherPairLoads(s, begin, end, rolling);
     });
-  }
-  PairTotals t;
-  t.maxStiffness = s.maxStiffnessPerMass;
-  t.maxOverlapRatio = s.maxOverlapRatio;
-  for (const PairTotals& c : chunkTotals) {
-    t.contactCount += c.contactCount;
-    t.maxStiffness = std::max(t.maxStiffness, c.maxStiffness);
-    t.maxOverlapRatio = std::max(t.maxOverlapRatio, c.maxOverlapRatio);
-    t.normalElastic += c.normalElastic;
-    t.tangentialElastic += c.tangentialElastic;
-    t.normalDamping += c.normalDamping;
-    t.tangentialDamping += c.tangentialDamping;
-    t.friction += c.friction;
-    t.rolling += c.rolling;
+    for (const PairTotals& c : chunkTotals) addChunkTotals(c, t);
   }
   s.pairContactCount = t.contactCount;
   s.maxStiffnessPerMass = t.maxStiffness;

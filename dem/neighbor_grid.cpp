@@ -2,14 +2,18 @@
 // margin h_i (skin/2, or more for a sphere much faster than the bulk at the rebuild); the
 // sphere-sphere candidate list holds every pair closer than r_i + r_j + h_i + h_j and the
 // sphere-wall list every (sphere, triangle) closer than r_i + 2 h_i. Both stay valid while each
-// sphere has moved by at most its own margin, and by at most 2 h_i less the largest wall
-// displacement (neighborListsExpired; the proof is in docs/dem.md, "Neighbour search").
+// sphere has moved by at most its own margin since the pair list's build, and by at most 2 h_i
+// less the largest wall displacement since the wall list's build (listsExpired; the proof is in
+// docs/dem.md, "Neighbour search"). The wall list has a reference of its own: a moving wall
+// that uses up the spheres' wall margins refreshes the wall list alone (refreshWallList), not
+// the sphere pairs.
 // The grid spans the robust extent of the spheres, not their bounding box: a stray far away
 // is clamped into a boundary cell and neither stretches the cells nor adds any. The
 // tangential history of the pairs is carried across a rebuild by merging the old and new
 // lists, both sorted by (i, j).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "dem/world_state.h"
 
@@ -148,6 +152,13 @@ bool isExcluded(const WorldState& s, int i, int j) {
 
 uint64_t pairKeyOf(int i, int j) { return (static_cast<uint64_t>(i) << 32) | static_cast<uint32_t>(j); }
 
+double effectiveRadiusOf(const WorldState& s, int i, int j) {
+  return s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
+}
+double effectiveMassOf(const WorldState& s, int i, int j) {
+  return 1.0 / (s.invMass[s.owner[i]] + s.invMass[s.owner[j]]);
+}
+
 /// Pairs with a wide sphere w (margin above the base one): its reach r_w + h_w + r_j + h_j can
 /// exceed one cell, so it searches the cells of the box p_w +- (r_w + h_w + r_max + h_max)
 /// (clamped like the centres, so no sphere in the box is missed). A pair of two wide spheres
@@ -177,6 +188,7 @@ void gatherWidePairs(WorldState& s, double maxMargin) {
             const double reach = rw + s.radius[j] + hw + s.sphereMargin[j];
             if ((s.spherePos[j] - pw).squaredNorm() >= reach * reach) continue;
             const int i = std::min(w, j), jj = std::max(w, j);
+            if (isExcluded(s, i, jj)) continue;
             pairs.push_back(pairKeyOf(i, jj));
           }
         }
@@ -224,6 +236,7 @@ void buildPairList(WorldState& s) {
               if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
               const double reach = ri + s.radius[j] + skin;
               if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
+              if (isExcluded(s, i, j)) continue;
               newOther.push_back(j);
             }
           }
@@ -256,27 +269,27 @@ void buildPairList(WorldState& s) {
   s.pairShear.swap(newShear);
 
   // Effective radius and mass of each candidate, once per rebuild (two divisions fewer per
-  // contact and step). Bonded pairs are listed like any other (by distance) and marked: the
-  // pair stage skips them, and a bond that breaks unmarks its pairs instead of forcing a
-  // rebuild (a bonded pair that is not listed is out of reach, like any pair not listed).
+  // contact and step).
   s.pairEffRadius.resize(s.pairOther.size());
   s.pairEffMass.resize(s.pairOther.size());
-  s.pairBonded.assign(s.pairOther.size(), 0);
   for (int i = 0; i < sphereCount; ++i) {
     for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
       const int j = s.pairOther[k];
-      s.pairEffRadius[k] = s.radius[i] * s.radius[j] / (s.radius[i] + s.radius[j]);
-      s.pairEffMass[k] = 1.0 / (s.invMass[s.owner[i]] + s.invMass[s.owner[j]]);
-      s.pairBonded[k] = isExcluded(s, i, j) ? 1 : 0;
+      s.pairEffRadius[k] = effectiveRadiusOf(s, i, j);
+      s.pairEffMass[k] = effectiveMassOf(s, i, j);
     }
   }
 }
 
 // Sphere-wall candidates: every (sphere, triangle) within r_i + 2 h_i, gathered per triangle:
-// spheres of base margin through the cells its bounding box inflated by r_max + skin covers
+// spheres of base margin through the cells its bounding box inflated by r_max + 3 h0 covers
 // (clamped like the centres), wide spheres by a test of their centre against the box inflated
 // by their own reach; then sorted by sphere (CSR). A triangle whose inflated box misses the
 // spheres' bounding box has no candidate among the spheres of base margin.
+// The grid and the bounding box hold the positions of the pair list's build, and a refresh of
+// the wall list alone comes while every sphere is within its margin h_i of those (the pair
+// list is valid): a sphere of base margin within r_i + 2 h0 of the triangle now was within
+// r_i + 3 h0 of it when it was binned, so the extra h0 in the inflation finds it.
 void buildWallList(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
   std::vector<int> wideSpheres;
@@ -293,7 +306,8 @@ void buildWallList(WorldState& s) {
       }
       continue;
     }
-    const double inflate = s.maxRadius + s.def.skin;  // r + 2 h0 of any sphere of base margin
+    // r + 2 h0 of any sphere of base margin, and h0 that it may have moved since its binning
+    const double inflate = s.maxRadius + 1.5 * s.def.skin;
     for (int t = 0; t < static_cast<int>(wall.triangles.size()); ++t) {
       const auto& tri = wall.triangles[t];
       const Vec3 triLo = wall.vertices[tri[0]].cwiseMin(wall.vertices[tri[1]]).cwiseMin(wall.vertices[tri[2]]);
@@ -347,31 +361,57 @@ void buildWallList(WorldState& s) {
     if (s.wallCandStart[i + 1] > s.wallCandStart[i]) s.wallCandSpheres.push_back(i);
 }
 
-/// Whether any of n points (flat x, y, z arrays) has |p_i - q_i| > limit_i, with
-/// limit_i = min(h_i, 2 h_i - wallShift) (any negative limit counts as exceeded). One flag
-/// over all spheres instead of a maximum: a straight loop the compiler vectorises.
-AGRIDEM_HOT_CLONES bool anyMarginExceeded(int n, const double* __restrict p, const double* __restrict q,
-                                          const double* __restrict margin, double wallShift) {
-  bool exceeded = false;
+/// Which lists expired, with flat x, y, z arrays of n points: the pair list when some
+/// |p_i - a_i| > h_i (a: positions at the pair list's build), the wall list when some
+/// |p_i - b_i| > 2 h_i - wallShift (b: positions at the wall list's build; any negative limit
+/// counts as exceeded). Flags over all spheres instead of maxima: a straight loop the compiler
+/// vectorises. SameReference: the wall list was built with the pair list (b = a), one distance.
+struct Expiry {
+  bool pairs = false, walls = false;
+};
+template <bool SameReference>
+AGRIDEM_ALWAYS_INLINE Expiry marginsExceeded(int n, const double* __restrict p, const double* __restrict a,
+                                             const double* __restrict b, const double* __restrict margin,
+                                             double wallShift) {
+  bool pairs = false, walls = false;
   for (int i = 0; i < n; ++i) {
-    const double dx = p[3 * i] - q[3 * i], dy = p[3 * i + 1] - q[3 * i + 1], dz = p[3 * i + 2] - q[3 * i + 2];
-    const double limit = std::min(margin[i], 2.0 * margin[i] - wallShift);
-    exceeded |= (limit < 0.0) | (dx * dx + dy * dy + dz * dz > limit * limit);
+    const double ax = p[3 * i] - a[3 * i], ay = p[3 * i + 1] - a[3 * i + 1], az = p[3 * i + 2] - a[3 * i + 2];
+    const double a2 = ax * ax + ay * ay + az * az;
+    double b2 = a2;
+    if constexpr (!SameReference) {
+      const double bx = p[3 * i] - b[3 * i], by = p[3 * i + 1] - b[3 * i + 1], bz = p[3 * i + 2] - b[3 * i + 2];
+      b2 = bx * bx + by * by + bz * bz;
+    }
+    const double h = margin[i];
+    const double wallLimit = 2.0 * h - wallShift;
+    pairs |= a2 > h * h;
+    walls |= (wallLimit < 0.0) | (b2 > wallLimit * wallLimit);
   }
-  return exceeded;
+  return {pairs, walls};
+}
+AGRIDEM_HOT_CLONES Expiry marginsExceededOneReference(int n, const double* __restrict p, const double* __restrict a,
+                                                      const double* __restrict margin, double wallShift) {
+  return marginsExceeded<true>(n, p, a, nullptr, margin, wallShift);
+}
+AGRIDEM_HOT_CLONES Expiry marginsExceededTwoReferences(int n, const double* __restrict p, const double* __restrict a,
+                                                       const double* __restrict b, const double* __restrict margin,
+                                                       double wallShift) {
+  return marginsExceeded<false>(n, p, a, b, margin, wallShift);
 }
 
-}  // namespace
-
-bool neighborListsExpired(const WorldState& s) {
-  // Sphere i may move by h_i for its pairs (a pair stays covered while d_i + d_j <= h_i + h_j)
-  // and by 2 h_i - d_w for its walls (d_w: the largest wall displacement since the rebuild).
-  double maxWall = 0.0;  // largest displacement of a wall point since the rebuild (m)
+/// Which lists expired (docs/dem.md, "Neighbour search"): sphere i may move by h_i since the
+/// pair list's build (a pair stays covered while d_i + d_j <= h_i + h_j), and by 2 h_i - d_w
+/// since the wall list's build (d_w: the largest wall displacement since then).
+Expiry listsExpired(const WorldState& s) {
+  double maxWall = 0.0;  // largest displacement of a wall point since the wall list's build (m)
   for (const WallState& w : s.walls) {
     if (!w.movedSinceBuild) continue;
     if (w.isPlane) {
-      // An infinite plane that turns moves without bound far away: any turn rebuilds.
-      if ((w.planeNormal - w.planeNormalAtBuild).squaredNorm() > 1e-24) return true;
+      // An infinite plane that turns moves without bound far away: any turn refreshes.
+      if ((w.planeNormal - w.planeNormalAtBuild).squaredNorm() > 1e-24) {
+        maxWall = std::numeric_limits<double>::infinity();
+        break;
+      }
       maxWall = std::max(maxWall, std::abs((w.planePoint - w.planePointAtBuild).dot(w.planeNormal)));
       continue;
     }
@@ -381,9 +421,27 @@ bool neighborListsExpired(const WorldState& s) {
     }
     maxWall = std::max(maxWall, std::sqrt(maxVertex2));
   }
-  return anyMarginExceeded(static_cast<int>(s.spherePos.size()), s.spherePos.data()->data(),
-                           s.spherePosAtBuild.data()->data(), s.sphereMargin.data(), maxWall);
+  const int n = static_cast<int>(s.spherePos.size());
+  if (s.wallListRefreshedAlone) {
+    return marginsExceededTwoReferences(n, s.spherePos.data()->data(), s.spherePosAtBuild.data()->data(),
+                                        s.spherePosAtWallBuild.data()->data(), s.sphereMargin.data(), maxWall);
+  }
+  return marginsExceededOneReference(n, s.spherePos.data()->data(), s.spherePosAtBuild.data()->data(),
+                                     s.sphereMargin.data(), maxWall);
 }
+
+/// The walls' and spheres' positions of the wall list just built: the reference of its expiry.
+void markWallListBuilt(WorldState& s) {
+  s.spherePosAtWallBuild = s.spherePos;
+  for (WallState& w : s.walls) {
+    w.verticesAtBuild = w.vertices;
+    w.planePointAtBuild = w.planePoint;
+    w.planeNormalAtBuild = w.planeNormal;
+    w.movedSinceBuild = false;
+  }
+}
+
+}  // namespace
 
 void buildNeighborLists(WorldState& s) {
   assignMargins(s);
@@ -391,12 +449,45 @@ void buildNeighborLists(WorldState& s) {
   buildPairList(s);
   buildWallList(s);
   s.spherePosAtBuild = s.spherePos;
-  for (WallState& w : s.walls) {
-    w.verticesAtBuild = w.vertices;
-    w.planePointAtBuild = w.planePoint;
-    w.planeNormalAtBuild = w.planeNormal;
-    w.movedSinceBuild = false;
+  markWallListBuilt(s);
+  s.wallListRefreshedAlone = false;
+}
+
+void insertUnbondedPair(WorldState& s, int i, int j) {
+  // No list yet, or one about to be rebuilt: the build lists the pair if it is within reach.
+  if (s.needRebuild || s.pairStart.size() != s.spherePos.size() + 1) return;
+  const int lo = std::min(i, j), hi = std::max(i, j);
+  const auto rowBegin = s.pairOther.begin() + s.pairStart[lo], rowEnd = s.pairOther.begin() + s.pairStart[lo + 1];
+  const auto at = std::lower_bound(rowBegin, rowEnd, hi);
+  if (at != rowEnd && *at == hi) return;
+  // Listed whatever its distance: the list then holds every pair within reach, as it must
+  // (a pair left out at the build must have been out of reach, and this one was left out as
+  // bonded). Its place in the row is the one a rebuild would give it (j ascending), so the
+  // contacts are summed in the same order.
+  const std::ptrdiff_t k = at - s.pairOther.begin();
+  s.pairOther.insert(at, hi);
+  s.pairShear.insert(s.pairShear.begin() + k, Vec3::Zero());
+  s.pairEffRadius.insert(s.pairEffRadius.begin() + k, effectiveRadiusOf(s, lo, hi));
+  s.pairEffMass.insert(s.pairEffMass.begin() + k, effectiveMassOf(s, lo, hi));
+  for (size_t row = static_cast<size_t>(lo) + 1; row < s.pairStart.size(); ++row) ++s.pairStart[row];
+  ++s.pairListVersion;  // what is derived from the list follows (the threads' incoming pairs)
+}
+
+bool updateNeighborLists(WorldState& s) {
+  const Expiry e = s.needRebuild ? Expiry{true, true} : listsExpired(s);
+  if (e.pairs) {
+    buildNeighborLists(s);
+    s.needRebuild = false;
+    return true;
   }
+  if (e.walls) {
+    // The pair list and its grid stay; only the wall candidates follow the walls.
+    buildWallList(s);
+    markWallListBuilt(s);
+    s.wallListRefreshedAlone = true;
+    ++s.wallListRefreshCount;
+  }
+  return false;
 }
 
 }  // namespace dem

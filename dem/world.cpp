@@ -155,6 +155,7 @@ AGRIDEM_HOT_CLONES uint64_t sphereHalf2(int coordinateCount, double dt, double* 
 template <class Part>
 uint64_t forEachIntegratorPart(const WorldState& s, int count, int align, Part&& part) {
   const int parts = std::max(1, std::min(stageThreads(s, count / kIntegratorItemsPerWorkItem), count / kParticlesPerThreadPart));
+  if (parts == 1) return part(0, count);  // one thread: no per-part array to clear
   uint64_t nonFinitePart[kMaxThreads] = {};
   forEachChunk(parts, parts, [&](int p) {
     int begin = 0, end = 0;
@@ -363,10 +364,8 @@ uint32_t World::step() {
   updateWallVertices(s);
   lap(ticks.walls);
 
-  if (s.needRebuild || neighborListsExpired(s)) {
-    buildNeighborLists(s);
+  if (updateNeighborLists(s)) {
     ++s.pairListVersion;
-    s.needRebuild = false;
     ++prof.rebuildCount;
   }
   lap(ticks.broadphase);

@@ -47,14 +47,14 @@ struct WallState {
   /// press ram or an indenter, keeps its normals).
   Quat faceNormalsRotation = Quat::Identity();
   std::vector<Vec3> vertices;                      ///< per vertex, world, current (unit: m)
-  std::vector<Vec3> verticesAtBuild;               ///< per vertex, world, at the last list rebuild
+  std::vector<Vec3> verticesAtBuild;               ///< per vertex, world, at the last wall-list build
   Vec3 planePointAtBuild = Vec3::Zero();
   Vec3 planeNormalAtBuild = Vec3::UnitZ();
   Transform pose;                                  ///< wall frame -> world
   Vec3 linearVelocity = Vec3::Zero();              ///< of the frame origin (unit: m/s)
   Vec3 angularVelocity = Vec3::Zero();             ///< (unit: rad/s)
   bool poseChanged = true;                         ///< world vertices need an update
-  bool movedSinceBuild = true;                     ///< checked by neighborListsExpired
+  bool movedSinceBuild = true;                     ///< since the wall-list build (updateNeighborLists)
   WallWrench wrench;                               ///< last step
   double work = 0.0;                               ///< by the wall on the particles (unit: J)
 };
@@ -168,6 +168,11 @@ struct WorldState {
   std::vector<int> owner;            ///< particle index
   std::vector<int> sphereMaterial;   ///< material index
   std::vector<Vec3> spherePosAtBuild;///< at the last neighbour-list rebuild (m)
+  std::vector<Vec3> spherePosAtWallBuild; ///< at the last build of the wall candidates (m)
+  /// Builds of the wall candidates alone (a moving wall used up the wall margins; the pair
+  /// list stayed valid), besides those of the whole lists (StepProfile::rebuildCount).
+  int64_t wallListRefreshCount = 0;
+  bool wallListRefreshedAlone = false;  ///< since the last rebuild (then spherePosAtWallBuild differs)
 
   // ---- sphere-sphere neighbour list (half list, j > i), CSR by i, j ascending ----
   std::vector<int> pairStart;        ///< per sphere + 1 sentinel
@@ -197,11 +202,9 @@ struct WorldState {
   std::vector<double> scratchValues; ///< rebuild scratch for quantiles (speeds, coordinates)
   /// Sphere-sphere pairs (i < j, keys i << 32 | j) with a wide sphere, gathered before the CSR.
   std::vector<uint64_t> scratchWidePairs;
-  /// per candidate pair: 1 while the pair is in excludedPairs (a bond holds it; the pair stage
-  /// skips it); a break clears it (unmarkBondedPair), so that it needs no rebuild
-  std::vector<uint8_t> pairBonded;
   /// Sorted keys (i << 32 | j, i < j) of sphere pairs that never interact by contact
-  /// (bonded pairs; filled by dem/bonds while the bond is intact).
+  /// (bonded pairs; filled by dem/bonds while the bond is intact). The neighbour list leaves
+  /// them out; a break puts its pairs in (insertUnbondedPair).
   std::vector<uint64_t> excludedPairs;
 
   // ---- sphere-wall candidates (CSR by sphere): (wall, triangle or -1 for a plane) ----
@@ -270,7 +273,12 @@ inline int stageThreads(const WorldState& s, int items) {
 
 // Stage functions of the step (each in its own .cpp), in the order World::step calls them.
 void buildNeighborLists(WorldState& s);            // dem/neighbor_grid.cpp
-bool neighborListsExpired(const WorldState& s);    // dem/neighbor_grid.cpp
+/// Rebuilds the lists when needRebuild is set or the pair list expired (returns true), or the
+/// wall candidates alone when only they expired (returns false). dem/neighbor_grid.cpp.
+bool updateNeighborLists(WorldState& s);
+/// Puts the sphere pair (i, j), no longer bonded, into the pair list in its place (no rebuild).
+/// dem/neighbor_grid.cpp.
+void insertUnbondedPair(WorldState& s, int i, int j);
 void computePairForces(WorldState& s);             // dem/contacts.cpp
 /// The clumps' spin in integrateHalf1, after the straight loop over the coordinates (which
 /// advanced their L): orientation, angular velocity and sphere centres; guess[j]: the first

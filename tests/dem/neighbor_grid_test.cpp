@@ -133,6 +133,108 @@ TEST(NeighborGrid, StrayAndFastSphereGiveTheStatesOfListsRebuiltEveryStep) {
   EXPECT_TRUE(sawLidContact);
 }
 
+/// Every (sphere, triangle or plane) within r_i + 2 h_i is a wall candidate: checked by brute
+/// force, right after the wall candidates were built (with the whole lists or alone).
+void expectWallListComplete(const WorldState& s, int step) {
+  const int n = static_cast<int>(s.spherePos.size());
+  for (int i = 0; i < n; ++i) {
+    for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
+      const WallState& wall = s.walls[w];
+      const int triangles = wall.isPlane ? 1 : static_cast<int>(wall.triangles.size());
+      for (int t = 0; t < triangles; ++t) {
+        const int tri = wall.isPlane ? -1 : t;
+        const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
+        Vec3 closest;
+        if (wallFeatureDistanceSquared(wall, tri, s.spherePos[i], &closest) >= reach * reach) continue;
+        bool listed = false;
+        for (int k = s.wallCandStart[i]; k < s.wallCandStart[i + 1]; ++k)
+          listed = listed || (s.wallCandWall[k] == w && s.wallCandTri[k] == tri);
+        EXPECT_TRUE(listed) << "sphere " << i << " wall " << w << " triangle " << tri << " missing at step " << step;
+      }
+    }
+  }
+}
+
+/// A lattice of spheres and two-sphere clumps at rest on a meshed floor, and a meshed ram that
+/// comes down on it at 2 m/s (and 0.5 m/s sideways) while it turns about z at 10 rad/s: its
+/// motion alone uses up the resting spheres' wall margins every 2 h0 / (v dt): its corners
+/// move by 2.2 um a step, so about every 90 steps.
+WorldDef latticeUnderFastRam() {
+  WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.4);
+  const int wall = addRigidWallMaterial(def, 0.5, 0.4);
+  const int sphere = addSphereTemplate(def, 0.002);
+  def.templates.push_back(TemplateDef{"clump", {SphereDef{Vec3(-0.0015, 0, 0), 0.002}, SphereDef{Vec3(0.0015, 0, 0), 0.002}}, 0});
+  const int clump = static_cast<int>(def.templates.size()) - 1;
+  int k = 0;
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x, ++k)
+        def.particles.push_back(ParticleDef{k % 4 == 0 ? clump : sphere, Vec3(0.0085 * (x - 1.5), 0.0085 * (y - 1.5), 0.002 + 0.0045 * z),
+                                            Quat::Identity(), Vec3::Zero(), Vec3::Zero()});
+  def.walls.push_back(tiledSquare("floor", wall, 0.06, 3));
+  WallDef ram = tiledSquare("ram", wall, 0.05, 5);
+  ram.initialPose.position = Vec3(0, 0, 0.0144);  // 1.4 mm above the top spheres
+  def.walls.push_back(ram);
+  def.gravity = Vec3::Zero();
+  def.timeStep = 1e-6;
+  def.skin = 2e-4;
+  return def;
+}
+
+void moveRam(World& world) {
+  const double t = world.time() + world.timeStep();
+  Transform pose;
+  pose.position = Vec3(0.5 * t, 0, 0.0144 - 2.0 * t);
+  pose.rotation = Quat(Eigen::AngleAxisd(10.0 * t, Vec3::UnitZ()));
+  world.setWallState(world.findWall("ram"), pose, Vec3(0.5, 0, -2.0), Vec3(0, 0, 10.0));
+}
+
+TEST(NeighborGrid, FastWallRefreshesItsCandidatesAloneAndFindsEveryContact) {
+  const WorldDef def = latticeUnderFastRam();
+  World lists(def), everyStep(def);
+  constexpr int kSteps = 1200;  // the ram 2.4 mm down: the layers' 1 mm of gaps closed
+  int64_t refreshesSeen = 0;
+  int rebuildsBeforeContact = -1;
+  int64_t refreshesBeforeContact = -1;
+  int mostRamContacts = 0;
+  for (int step = 1; step <= kSteps; ++step) {
+    moveRam(lists);
+    moveRam(everyStep);
+    everyStep.stateUnchecked().needRebuild = true;
+    ASSERT_EQ(lists.step(), kStepOk) << lists.statusMessage();
+    ASSERT_EQ(everyStep.step(), kStepOk) << everyStep.statusMessage();
+    const WorldState& s = lists.stateUnchecked();
+    if (s.wallListRefreshCount != refreshesSeen) {
+      refreshesSeen = s.wallListRefreshCount;
+      expectWallListComplete(s, step);
+    }
+    const int ramContacts = lists.wallWrench(lists.findWall("ram")).contactCount;
+    ASSERT_EQ(ramContacts, everyStep.wallWrench(everyStep.findWall("ram")).contactCount) << "step " << step;
+    ASSERT_EQ(lists.wallContactCount(), everyStep.wallContactCount()) << "step " << step;
+    ASSERT_EQ(lists.pairContactCount(), everyStep.pairContactCount()) << "step " << step;
+    if (ramContacts > 0 && rebuildsBeforeContact < 0) {
+      rebuildsBeforeContact = lists.profile().rebuildCount;
+      refreshesBeforeContact = s.wallListRefreshCount;
+    }
+    mostRamContacts = std::max(mostRamContacts, ramContacts);
+    if (step % 50 != 0) continue;
+    for (int p = 0; p < lists.particleCount(); ++p) {
+      // Bit for bit: the candidate sets differ, the contacts and their order do not.
+      ASSERT_EQ(lists.positions()[p], everyStep.positions()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.velocities()[p], everyStep.velocities()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.angularVelocities()[p], everyStep.angularVelocities()[p]) << "particle " << p << " step " << step;
+    }
+  }
+  // The ram reached the top layer (about 700 steps in) and pressed many spheres.
+  EXPECT_GT(rebuildsBeforeContact, 0);
+  EXPECT_GE(mostRamContacts, 8);
+  // Until it touched, nothing moved but the ram: one build of the whole lists, and the wall
+  // candidates refreshed each time the ram had moved its 2 h0 = 0.2 mm (at most 2.2 um a
+  // step, the turn included): at least (1.4 mm - 0.2 mm) / (0.2 mm + 2.2 um) = 5.9 times.
+  EXPECT_EQ(rebuildsBeforeContact, 1);
+  EXPECT_GE(refreshesBeforeContact, 5);
+}
+
 /// Rebuilds of 2000 steps of a lattice at rest with one sphere passing far above at 50 m/s.
 int rebuildsWithOneFastSphere(double maxSkinFactor, double* travel) {
   WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
