@@ -292,6 +292,7 @@ void buildPairList(WorldState& s) {
 // r_i + 3 h0 of it when it was binned, so the extra h0 in the inflation finds it.
 void buildWallList(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
+  for (WallState& w : s.walls) turnAllFaceNormals(w);
   std::vector<int> wideSpheres;
   for (int i = 0; i < sphereCount; ++i)
     if (s.sphereWide[i]) wideSpheres.push_back(i);
@@ -359,6 +360,19 @@ void buildWallList(WorldState& s) {
   s.wallCandSpheres.clear();
   for (int i = 0; i < sphereCount; ++i)
     if (s.wallCandStart[i + 1] > s.wallCandStart[i]) s.wallCandSpheres.push_back(i);
+  // The triangles of each wall's candidates: the ones whose normals follow a turning wall.
+  std::vector<uint8_t> active;
+  for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
+    WallState& wall = s.walls[w];
+    wall.activeTriangles.clear();
+    wall.activeTrianglesValid = !wall.isPlane;
+    if (wall.isPlane) continue;
+    active.assign(wall.triangles.size(), 0);
+    for (const Candidate& c : found)
+      if (c.wall == w && c.triangle >= 0) active[static_cast<size_t>(c.triangle)] = 1;
+    for (int t = 0; t < static_cast<int>(active.size()); ++t)
+      if (active[static_cast<size_t>(t)]) wall.activeTriangles.push_back(t);
+  }
 }
 
 /// Which lists expired, with flat x, y, z arrays of n points: the pair list when some
@@ -373,7 +387,8 @@ template <bool SameReference>
 AGRIDEM_ALWAYS_INLINE Expiry marginsExceeded(int n, const double* __restrict p, const double* __restrict a,
                                              const double* __restrict b, const double* __restrict margin,
                                              double wallShift) {
-  bool pairs = false, walls = false;
+  // Integer flags (as the integrator's finite check): a bool OR keeps GCC from vectorising.
+  uint64_t pairs = 0, walls = 0;
   for (int i = 0; i < n; ++i) {
     const double ax = p[3 * i] - a[3 * i], ay = p[3 * i + 1] - a[3 * i + 1], az = p[3 * i + 2] - a[3 * i + 2];
     const double a2 = ax * ax + ay * ay + az * az;
@@ -384,10 +399,10 @@ AGRIDEM_ALWAYS_INLINE Expiry marginsExceeded(int n, const double* __restrict p, 
     }
     const double h = margin[i];
     const double wallLimit = 2.0 * h - wallShift;
-    pairs |= a2 > h * h;
-    walls |= (wallLimit < 0.0) | (b2 > wallLimit * wallLimit);
+    pairs |= static_cast<uint64_t>(a2 > h * h);
+    walls |= static_cast<uint64_t>(wallLimit < 0.0) | static_cast<uint64_t>(b2 > wallLimit * wallLimit);
   }
-  return {pairs, walls};
+  return {pairs != 0, walls != 0};
 }
 AGRIDEM_HOT_CLONES Expiry marginsExceededOneReference(int n, const double* __restrict p, const double* __restrict a,
                                                       const double* __restrict margin, double wallShift) {

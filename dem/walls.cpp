@@ -164,6 +164,13 @@ double wallFeatureDistanceSquared(const WallState& wall, int triangle, const Vec
   return hit.distance2;
 }
 
+void turnAllFaceNormals(WallState& w) {
+  if (!w.faceNormalsPartial) return;
+  const Mat3 r = w.faceNormalsRotation.toRotationMatrix();
+  for (size_t t = 0; t < w.triangles.size(); ++t) w.faceNormals[t] = r * w.localFaceNormals[t];
+  w.faceNormalsPartial = false;
+}
+
 void updateWallVertices(WorldState& s) {
   for (WallState& w : s.walls) {
     if (!w.poseChanged) continue;
@@ -175,9 +182,16 @@ void updateWallVertices(WorldState& s) {
       for (size_t v = 0; v < w.localVertices.size(); ++v) {
         w.vertices[v] = r * w.localVertices[v] + w.pose.position;
       }
-      // Normals turn with the wall; a pose that only translates keeps them.
+      // Normals turn with the wall; a pose that only translates keeps them. Only the wall
+      // candidates' triangles are read by the wall stage: theirs turn now, the others' when
+      // the candidates are next built (turnAllFaceNormals; the same r, so the same bits).
       if (w.faceNormalsRotation.coeffs() != w.pose.rotation.coeffs()) {
-        for (size_t t = 0; t < w.triangles.size(); ++t) w.faceNormals[t] = r * w.localFaceNormals[t];
+        if (w.activeTrianglesValid) {
+          for (const int t : w.activeTriangles) w.faceNormals[t] = r * w.localFaceNormals[t];
+          w.faceNormalsPartial = true;
+        } else {
+          for (size_t t = 0; t < w.triangles.size(); ++t) w.faceNormals[t] = r * w.localFaceNormals[t];
+        }
         w.faceNormalsRotation = w.pose.rotation;
       }
     }

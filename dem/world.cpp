@@ -99,6 +99,31 @@ AGRIDEM_HOT_CLONES uint64_t particleHalf1(int coordinateCount, double dt, double
 /// is made sphere by sphere, so that it does not depend on how the spheres are split.
 AGRIDEM_HOT_CLONES int sphereTurn(int particleCount, double dt, const double* __restrict angularVelocity,
                                   double* __restrict orientation) {
+  // Most steps no sphere turns that far: a first pass finds out, and the turn then runs without
+  // the selects (half the instructions of the select form in the bonded benchmark).
+  uint64_t anyLargeTurn = 0;
+  for (int k = 0; k < 3 * particleCount; k += 3) {
+    const double px = dt * angularVelocity[k], py = dt * angularVelocity[k + 1], pz = dt * angularVelocity[k + 2];
+    anyLargeTurn |= static_cast<uint64_t>(px * px + py * py + pz * pz >= 1e-4);
+  }
+  if (!anyLargeTurn) {
+    for (int i = 0; i < particleCount; ++i) {
+      const double px = dt * angularVelocity[3 * i], py = dt * angularVelocity[3 * i + 1],
+                   pz = dt * angularVelocity[3 * i + 2];
+      const double angle2 = px * px + py * py + pz * pz;
+      const double c = 1.0 - angle2 * (1.0 / 8.0) + angle2 * angle2 * (1.0 / 384.0);
+      const double k = 0.5 - angle2 * (1.0 / 48.0) + angle2 * angle2 * (1.0 / 3840.0);
+      const double rx = k * px, ry = k * py, rz = k * pz;
+      double* q = orientation + 4 * i;
+      const double qx = q[0], qy = q[1], qz = q[2], qw = q[3];
+      // (c, r) * q: w = c q_w - r.q_v, v = c q_v + q_w r + r x q_v (as below).
+      q[0] = c * qx + qw * rx + (ry * qz - rz * qy);
+      q[1] = c * qy + qw * ry + (rz * qx - rx * qz);
+      q[2] = c * qz + qw * rz + (rx * qy - ry * qx);
+      q[3] = c * qw - (rx * qx + ry * qy + rz * qz);
+    }
+    return 0;
+  }
   int largeTurns = 0;
   for (int i = 0; i < particleCount; ++i) {
     const double px = dt * angularVelocity[3 * i], py = dt * angularVelocity[3 * i + 1],

@@ -46,6 +46,12 @@ struct WallState {
   /// The pose rotation that faceNormals were turned by (a wall that only translates, like a
   /// press ram or an indenter, keeps its normals).
   Quat faceNormalsRotation = Quat::Identity();
+  /// The triangles of the wall's candidates (ascending), valid while activeTrianglesValid: a
+  /// turning wall turns only their normals each step, the others' at the next build of the
+  /// wall candidates (faceNormalsPartial until then). dem/walls.cpp, dem/neighbor_grid.cpp.
+  std::vector<int> activeTriangles;
+  bool activeTrianglesValid = false;
+  bool faceNormalsPartial = false;
   std::vector<Vec3> vertices;                      ///< per vertex, world, current (unit: m)
   std::vector<Vec3> verticesAtBuild;               ///< per vertex, world, at the last wall-list build
   Vec3 planePointAtBuild = Vec3::Zero();
@@ -287,6 +293,8 @@ void computePairForces(WorldState& s);             // dem/contacts.cpp
 bool integrateClumpsHalf1(WorldState& s, const Vec3* guess);
 bool integrateClumpsHalf2(WorldState& s);
 void updateWallVertices(WorldState& s);            // dem/walls.cpp
+/// Turns the normals of the triangles that updateWallVertices left (WallState::faceNormalsPartial).
+void turnAllFaceNormals(WallState& w);             // dem/walls.cpp
 void computeWallForces(WorldState& s);             // dem/walls.cpp
 /// Largest rolling-friction torque on `body` that cannot reverse its angular speed in one
 /// step (unit: N m). dem/contacts.cpp.
