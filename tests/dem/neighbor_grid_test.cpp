@@ -235,6 +235,71 @@ TEST(NeighborGrid, FastWallRefreshesItsCandidatesAloneAndFindsEveryContact) {
   EXPECT_GE(refreshesBeforeContact, 5);
 }
 
+/// Two layers of 4 x 4 touching spheres, every touching pair bonded by weak bonds, on a floor,
+/// and a plane ram coming down at 2 m/s: the bonds break, and the pairs of the broken bonds
+/// meet through the contact law.
+WorldDef bondedLayersUnderRam() {
+  WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.4);
+  const int wall = addRigidWallMaterial(def, 0.5, 0.4);
+  const int sphere = addSphereTemplate(def, 0.002);
+  for (int z = 0; z < 2; ++z)
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x)
+        def.particles.push_back(ParticleDef{sphere, Vec3(0.004 * x, 0.004 * y, 0.002 + 0.004 * z), Quat::Identity(),
+                                            Vec3::Zero(), Vec3::Zero()});
+  BondTypeDef bond;
+  bond.name = "weak";
+  bond.law = BondLaw::TimoshenkoBeam;
+  bond.youngsModulus = 1e7;
+  bond.poissonRatio = 0.3;
+  bond.maxTensileStress = bond.maxCompressiveStress = bond.maxShearStress = 2e5;
+  def.bondTypes.push_back(bond);
+  def.bondTypeRules.push_back(BondTypeRuleDef{0, 0, 0});
+  def.bondTouchingSpheres = true;
+  def.walls.push_back(planeWall("floor", wall, Vec3::Zero(), Vec3::UnitZ()));
+  def.walls.push_back(planeWall("ram", wall, Vec3(0, 0, 0.0085), -Vec3::UnitZ()));  // 0.5 mm above
+  def.gravity = Vec3::Zero();
+  def.timeStep = 1e-6;
+  def.skin = 2e-4;
+  return def;
+}
+
+TEST(NeighborGrid, BrokenBondsJoinThePairListAsARebuildWouldHaveThem) {
+  const WorldDef def = bondedLayersUnderRam();
+  World lists(def), everyStep(def);
+  ASSERT_GT(lists.bondCount(), 50);
+  const WorldState& s0 = lists.stateUnchecked();
+  constexpr int kSteps = 800;  // the ram 1.6 mm down: 1.1 mm into the two layers
+  for (int step = 1; step <= kSteps; ++step) {
+    for (World* w : {&lists, &everyStep}) {
+      Transform pose;
+      pose.position = Vec3(0, 0, -2.0 * (w->time() + w->timeStep()));
+      w->setWallState(w->findWall("ram"), pose, Vec3(0, 0, -2.0), Vec3::Zero());
+    }
+    everyStep.stateUnchecked().needRebuild = true;
+    lists.step();
+    everyStep.step();
+    ASSERT_EQ(lists.pairContactCount(), everyStep.pairContactCount()) << "step " << step;
+    ASSERT_EQ(lists.intactBondCount(), everyStep.intactBondCount()) << "step " << step;
+    // Every pair of the list is unbonded: the bonded ones are left out, a break puts its in.
+    if (step % 50 != 0) continue;
+    for (int i = 0; i + 1 < static_cast<int>(s0.pairStart.size()); ++i)
+      for (int k = s0.pairStart[i]; k < s0.pairStart[i + 1]; ++k) {
+        const uint64_t key = (static_cast<uint64_t>(i) << 32) | static_cast<uint32_t>(s0.pairOther[k]);
+        ASSERT_FALSE(std::binary_search(s0.excludedPairs.begin(), s0.excludedPairs.end(), key)) << i;
+      }
+    for (int p = 0; p < lists.particleCount(); ++p) {
+      ASSERT_EQ(lists.positions()[p], everyStep.positions()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.velocities()[p], everyStep.velocities()[p]) << "particle " << p << " step " << step;
+    }
+  }
+  // Bonds broke (16 of the 64 here), and pairs touch through the contact law (at the start
+  // none did: every touching pair was bonded).
+  EXPECT_LE(lists.intactBondCount(), lists.bondCount() - 10);
+  EXPECT_GT(lists.pairContactCount(), 0);
+  EXPECT_LT(lists.profile().rebuildCount, kSteps / 4);
+}
+
 /// Rebuilds of 2000 steps of a lattice at rest with one sphere passing far above at 50 m/s.
 int rebuildsWithOneFastSphere(double maxSkinFactor, double* travel) {
   WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
