@@ -133,6 +133,173 @@ TEST(NeighborGrid, StrayAndFastSphereGiveTheStatesOfListsRebuiltEveryStep) {
   EXPECT_TRUE(sawLidContact);
 }
 
+/// Every (sphere, triangle or plane) within r_i + 2 h_i is a wall candidate: checked by brute
+/// force, right after the wall candidates were built (with the whole lists or alone).
+void expectWallListComplete(const WorldState& s, int step) {
+  const int n = static_cast<int>(s.spherePos.size());
+  for (int i = 0; i < n; ++i) {
+    for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
+      const WallState& wall = s.walls[w];
+      const int triangles = wall.isPlane ? 1 : static_cast<int>(wall.triangles.size());
+      for (int t = 0; t < triangles; ++t) {
+        const int tri = wall.isPlane ? -1 : t;
+        const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
+        Vec3 closest;
+        if (wallFeatureDistanceSquared(wall, tri, s.spherePos[i], &closest) >= reach * reach) continue;
+        bool listed = false;
+        for (int k = s.wallCandStart[i]; k < s.wallCandStart[i + 1]; ++k)
+          listed = listed || (s.wallCandWall[k] == w && s.wallCandTri[k] == tri);
+        EXPECT_TRUE(listed) << "sphere " << i << " wall " << w << " triangle " << tri << " missing at step " << step;
+      }
+    }
+  }
+}
+
+/// A lattice of spheres and two-sphere clumps at rest on a meshed floor, and a meshed ram that
+/// comes down on it at 2 m/s (and 0.5 m/s sideways) while it turns about z at 10 rad/s: its
+/// motion alone uses up the resting spheres' wall margins every 2 h0 / (v dt): its corners
+/// move by 2.2 um a step, so about every 90 steps.
+WorldDef latticeUnderFastRam() {
+  WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.4);
+  const int wall = addRigidWallMaterial(def, 0.5, 0.4);
+  const int sphere = addSphereTemplate(def, 0.002);
+  def.templates.push_back(TemplateDef{"clump", {SphereDef{Vec3(-0.0015, 0, 0), 0.002}, SphereDef{Vec3(0.0015, 0, 0), 0.002}}, 0});
+  const int clump = static_cast<int>(def.templates.size()) - 1;
+  int k = 0;
+  for (int z = 0; z < 3; ++z)
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x, ++k)
+        def.particles.push_back(ParticleDef{k % 4 == 0 ? clump : sphere, Vec3(0.0085 * (x - 1.5), 0.0085 * (y - 1.5), 0.002 + 0.0045 * z),
+                                            Quat::Identity(), Vec3::Zero(), Vec3::Zero()});
+  def.walls.push_back(tiledSquare("floor", wall, 0.06, 3));
+  WallDef ram = tiledSquare("ram", wall, 0.05, 5);
+  ram.initialPose.position = Vec3(0, 0, 0.0144);  // 1.4 mm above the top spheres
+  def.walls.push_back(ram);
+  def.gravity = Vec3::Zero();
+  def.timeStep = 1e-6;
+  def.skin = 2e-4;
+  return def;
+}
+
+void moveRam(World& world) {
+  const double t = world.time() + world.timeStep();
+  Transform pose;
+  pose.position = Vec3(0.5 * t, 0, 0.0144 - 2.0 * t);
+  pose.rotation = Quat(Eigen::AngleAxisd(10.0 * t, Vec3::UnitZ()));
+  world.setWallState(world.findWall("ram"), pose, Vec3(0.5, 0, -2.0), Vec3(0, 0, 10.0));
+}
+
+TEST(NeighborGrid, FastWallRefreshesItsCandidatesAloneAndFindsEveryContact) {
+  const WorldDef def = latticeUnderFastRam();
+  World lists(def), everyStep(def);
+  constexpr int kSteps = 1200;  // the ram 2.4 mm down: the layers' 1 mm of gaps closed
+  int64_t refreshesSeen = 0;
+  int rebuildsBeforeContact = -1;
+  int64_t refreshesBeforeContact = -1;
+  int mostRamContacts = 0;
+  for (int step = 1; step <= kSteps; ++step) {
+    moveRam(lists);
+    moveRam(everyStep);
+    everyStep.stateUnchecked().needRebuild = true;
+    ASSERT_EQ(lists.step(), kStepOk) << lists.statusMessage();
+    ASSERT_EQ(everyStep.step(), kStepOk) << everyStep.statusMessage();
+    const WorldState& s = lists.stateUnchecked();
+    if (s.wallListRefreshCount != refreshesSeen) {
+      refreshesSeen = s.wallListRefreshCount;
+      expectWallListComplete(s, step);
+    }
+    const int ramContacts = lists.wallWrench(lists.findWall("ram")).contactCount;
+    ASSERT_EQ(ramContacts, everyStep.wallWrench(everyStep.findWall("ram")).contactCount) << "step " << step;
+    ASSERT_EQ(lists.wallContactCount(), everyStep.wallContactCount()) << "step " << step;
+    ASSERT_EQ(lists.pairContactCount(), everyStep.pairContactCount()) << "step " << step;
+    if (ramContacts > 0 && rebuildsBeforeContact < 0) {
+      rebuildsBeforeContact = lists.profile().rebuildCount;
+      refreshesBeforeContact = s.wallListRefreshCount;
+    }
+    mostRamContacts = std::max(mostRamContacts, ramContacts);
+    if (step % 50 != 0) continue;
+    for (int p = 0; p < lists.particleCount(); ++p) {
+      // Bit for bit: the candidate sets differ, the contacts and their order do not.
+      ASSERT_EQ(lists.positions()[p], everyStep.positions()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.velocities()[p], everyStep.velocities()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.angularVelocities()[p], everyStep.angularVelocities()[p]) << "particle " << p << " step " << step;
+    }
+  }
+  // The ram reached the top layer (about 700 steps in) and pressed many spheres.
+  EXPECT_GT(rebuildsBeforeContact, 0);
+  EXPECT_GE(mostRamContacts, 8);
+  // Until it touched, nothing moved but the ram: one build of the whole lists, and the wall
+  // candidates refreshed each time the ram had moved its 2 h0 = 0.2 mm (at most 2.2 um a
+  // step, the turn included): at least (1.4 mm - 0.2 mm) / (0.2 mm + 2.2 um) = 5.9 times.
+  EXPECT_EQ(rebuildsBeforeContact, 1);
+  EXPECT_GE(refreshesBeforeContact, 5);
+}
+
+/// Two layers of 4 x 4 touching spheres, every touching pair bonded by weak bonds, on a floor,
+/// and a plane ram coming down at 2 m/s: the bonds break, and the pairs of the broken bonds
+/// meet through the contact law.
+WorldDef bondedLayersUnderRam() {
+  WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.4);
+  const int wall = addRigidWallMaterial(def, 0.5, 0.4);
+  const int sphere = addSphereTemplate(def, 0.002);
+  for (int z = 0; z < 2; ++z)
+    for (int y = 0; y < 4; ++y)
+      for (int x = 0; x < 4; ++x)
+        def.particles.push_back(ParticleDef{sphere, Vec3(0.004 * x, 0.004 * y, 0.002 + 0.004 * z), Quat::Identity(),
+                                            Vec3::Zero(), Vec3::Zero()});
+  BondTypeDef bond;
+  bond.name = "weak";
+  bond.law = BondLaw::TimoshenkoBeam;
+  bond.youngsModulus = 1e7;
+  bond.poissonRatio = 0.3;
+  bond.maxTensileStress = bond.maxCompressiveStress = bond.maxShearStress = 2e5;
+  def.bondTypes.push_back(bond);
+  def.bondTypeRules.push_back(BondTypeRuleDef{0, 0, 0});
+  def.bondTouchingSpheres = true;
+  def.walls.push_back(planeWall("floor", wall, Vec3::Zero(), Vec3::UnitZ()));
+  def.walls.push_back(planeWall("ram", wall, Vec3(0, 0, 0.0085), -Vec3::UnitZ()));  // 0.5 mm above
+  def.gravity = Vec3::Zero();
+  def.timeStep = 1e-6;
+  def.skin = 2e-4;
+  return def;
+}
+
+TEST(NeighborGrid, BrokenBondsJoinThePairListAsARebuildWouldHaveThem) {
+  const WorldDef def = bondedLayersUnderRam();
+  World lists(def), everyStep(def);
+  ASSERT_GT(lists.bondCount(), 50);
+  const WorldState& s0 = lists.stateUnchecked();
+  constexpr int kSteps = 800;  // the ram 1.6 mm down: 1.1 mm into the two layers
+  for (int step = 1; step <= kSteps; ++step) {
+    for (World* w : {&lists, &everyStep}) {
+      Transform pose;
+      pose.position = Vec3(0, 0, -2.0 * (w->time() + w->timeStep()));
+      w->setWallState(w->findWall("ram"), pose, Vec3(0, 0, -2.0), Vec3::Zero());
+    }
+    everyStep.stateUnchecked().needRebuild = true;
+    lists.step();
+    everyStep.step();
+    ASSERT_EQ(lists.pairContactCount(), everyStep.pairContactCount()) << "step " << step;
+    ASSERT_EQ(lists.intactBondCount(), everyStep.intactBondCount()) << "step " << step;
+    // Every pair of the list is unbonded: the bonded ones are left out, a break puts its in.
+    if (step % 50 != 0) continue;
+    for (int i = 0; i + 1 < static_cast<int>(s0.pairStart.size()); ++i)
+      for (int k = s0.pairStart[i]; k < s0.pairStart[i + 1]; ++k) {
+        const uint64_t key = (static_cast<uint64_t>(i) << 32) | static_cast<uint32_t>(s0.pairOther[k]);
+        ASSERT_FALSE(std::binary_search(s0.excludedPairs.begin(), s0.excludedPairs.end(), key)) << i;
+      }
+    for (int p = 0; p < lists.particleCount(); ++p) {
+      ASSERT_EQ(lists.positions()[p], everyStep.positions()[p]) << "particle " << p << " step " << step;
+      ASSERT_EQ(lists.velocities()[p], everyStep.velocities()[p]) << "particle " << p << " step " << step;
+    }
+  }
+  // Bonds broke (16 of the 64 here), and pairs touch through the contact law (at the start
+  // none did: every touching pair was bonded).
+  EXPECT_LE(lists.intactBondCount(), lists.bondCount() - 10);
+  EXPECT_GT(lists.pairContactCount(), 0);
+  EXPECT_LT(lists.profile().rebuildCount, kSteps / 4);
+}
+
 /// Rebuilds of 2000 steps of a lattice at rest with one sphere passing far above at 50 m/s.
 int rebuildsWithOneFastSphere(double maxSkinFactor, double* travel) {
   WorldDef def = singleMaterialDef(2650.0, 2.5e8, 0.25, 0.5, 0.3);
