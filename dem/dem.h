@@ -115,6 +115,22 @@ class World {
   /// An index out of range is ignored.
   void setParticleLoad(int particleIndex, const Vec3& force, const Vec3& torque);
 
+  // ---- the domain (WorldDef::domain; docs/dem.md, "The domain") ----
+  /// Per particle: 1 while in the run, 0 once its centre of mass left the domain box and it
+  /// was taken out (it then rests where it left, with no contacts, bonds or gravity).
+  std::span<const uint8_t> particleActive() const;
+  int removedParticleCount() const;     ///< particles taken out so far
+  /// Particles taken out in the last step; valid until the next step.
+  std::span<const ParticleRemovedEvent> particleRemovedEvents() const;
+  /// Every removal since creation, in order.
+  std::span<const ParticleRemovedEvent> particleRemovalHistory() const;
+  /// Bonds that went with a removed particle: not intact any more, but not broken by load
+  /// either (bondBreakHistory holds only those; brokenBondCount counts them).
+  int bondsRemovedWithParticles() const;
+  /// Bonds broken by load (bondBreakHistory().size()); bondCount() - intactBondCount() is
+  /// this plus bondsRemovedWithParticles().
+  int brokenBondCount() const;
+
   // ---- contacts, energy, profile ----
   int pairContactCount() const;     ///< sphere-sphere contacts with overlap > 0, last step
   int wallContactCount() const;     ///< sphere-wall contacts with overlap > 0, last step

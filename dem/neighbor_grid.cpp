@@ -4,8 +4,10 @@
 // sphere-wall list every (sphere, triangle) closer than r_i + 2 h_i. Both stay valid while each
 // sphere has moved by at most its own margin, and by at most 2 h_i less the largest wall
 // displacement (neighborListsExpired; the proof is in docs/dem.md, "Neighbour search").
-// The grid spans the robust extent of the spheres, not their bounding box: a stray far away
-// is clamped into a boundary cell and neither stretches the cells nor adds any. The
+// The grid spans the robust extent of the spheres, not their bounding box, and no more than the
+// domain box when there is one: a stray far away is clamped into a boundary cell and neither
+// stretches the cells nor adds any. The spheres of particles taken out of the domain
+// (WorldState::sphereActive) are in no cell and no list. The
 // tangential history of the pairs is carried across a rebuild by merging the old and new
 // lists, both sorted by (i, j).
 #include <algorithm>
@@ -72,8 +74,17 @@ void assignMargins(WorldState& s) {
     speed[i] = s.velocity[o].norm() + s.angularVelocity[o].norm() * s.sphereLocal[i].norm();
     maxSpeed = std::max(maxSpeed, speed[i]);
   }
-  std::vector<double> sorted(speed);
-  const double bulkSpeed = valueOfRank(sorted, static_cast<size_t>(kBulkSpeedQuantile * (sphereCount - 1)));
+  // The bulk's speed among the spheres still in the run (the removed ones rest, speed 0).
+  std::vector<double> sorted;
+  if (s.removedParticleCount == 0) {
+    sorted = speed;
+  } else {
+    for (int i = 0; i < sphereCount; ++i)
+      if (s.sphereActive[i]) sorted.push_back(speed[i]);
+    if (sorted.empty()) return;
+  }
+  const int activeCount = static_cast<int>(sorted.size());
+  const double bulkSpeed = valueOfRank(sorted, static_cast<size_t>(kBulkSpeedQuantile * (activeCount - 1)));
   const double targetSpeed = std::max(kWideSpeedRatio * bulkSpeed, maxSpeed / maxFactor);
   if (!(targetSpeed > 0.0)) return;  // all at rest
   for (int i = 0; i < sphereCount; ++i) {
@@ -87,9 +98,19 @@ void assignMargins(WorldState& s) {
 /// the centres (kExtentQuantile, kExtentMargin) within their bounding box; spheres outside it
 /// go to the boundary cells (cellCoord).
 void binSpheres(WorldState& s) {
-  const int sphereCount = static_cast<int>(s.spherePos.size());
+  const int allSpheres = static_cast<int>(s.spherePos.size());
+  // The spheres in the run (all but those of removed particles).
+  std::vector<int> activeSpheres;
+  if (s.removedParticleCount > 0) {
+    for (int i = 0; i < allSpheres; ++i)
+      if (s.sphereActive[i]) activeSpheres.push_back(i);
+  }
+  const bool all = s.removedParticleCount == 0;
+  const int sphereCount = all ? allSpheres : static_cast<int>(activeSpheres.size());
+  auto sphereAt = [&](int k) { return all ? k : activeSpheres[static_cast<size_t>(k)]; };
   Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (const Vec3& p : s.spherePos) {
+  for (int k = 0; k < sphereCount; ++k) {
+    const Vec3& p = s.spherePos[sphereAt(k)];
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
@@ -104,13 +125,20 @@ void binSpheres(WorldState& s) {
     std::vector<double>& coordinate = s.scratchValues;
     for (int a = 0; a < 3; ++a) {
       coordinate.resize(sphereCount);
-      for (int i = 0; i < sphereCount; ++i) coordinate[i] = s.spherePos[i][a];
+      for (int k = 0; k < sphereCount; ++k) coordinate[k] = s.spherePos[sphereAt(k)][a];
       const double qLo = valueOfRank(coordinate, outliers);
       const double qHi = valueOfRank(coordinate, sphereCount - 1 - outliers);
       const double margin = kExtentMargin * (qHi - qLo) + s.cellSize;
       lo[a] = std::max(lo[a], qLo - margin);
       hi[a] = std::min(hi[a], qHi + margin);
     }
+  }
+  // Within the domain: the centres of the particles in the run are inside it (a sphere of a
+  // clump may reach out by its offset, and is clamped into a boundary cell).
+  if (s.def.domain.enabled) {
+    lo = lo.cwiseMax(s.def.domain.min);
+    hi = hi.cwiseMin(s.def.domain.max);
+    hi = hi.cwiseMax(lo);
   }
   // Not more cells than a few per sphere (sparse systems would otherwise allocate huge empty
   // grids).
@@ -127,8 +155,9 @@ void binSpheres(WorldState& s) {
   s.gridOrigin = lo;
   const int cellCount = s.gridDims[0] * s.gridDims[1] * s.gridDims[2];
   s.cellStart.assign(cellCount + 1, 0);
-  s.sphereCell.resize(sphereCount);
-  for (int i = 0; i < sphereCount; ++i) {
+  s.sphereCell.assign(allSpheres, -1);  // -1: a removed sphere, in no cell
+  for (int k = 0; k < sphereCount; ++k) {
+    const int i = sphereAt(k);
     const auto c = cellCoords(s, s.spherePos[i]);
     s.sphereCell[i] = cellIndex(s, c[0], c[1], c[2]);
     ++s.cellStart[s.sphereCell[i] + 1];
@@ -137,7 +166,10 @@ void binSpheres(WorldState& s) {
   s.cellSpheres.resize(sphereCount);
   std::vector<int>& fill = s.scratchStart;  // reused as a cursor per cell
   fill.assign(s.cellStart.begin(), s.cellStart.end() - 1);
-  for (int i = 0; i < sphereCount; ++i) s.cellSpheres[fill[s.sphereCell[i]]++] = i;
+  for (int k = 0; k < sphereCount; ++k) {
+    const int i = sphereAt(k);
+    s.cellSpheres[fill[s.sphereCell[i]]++] = i;
+  }
 }
 
 bool isExcluded(const WorldState& s, int i, int j) {
@@ -210,7 +242,7 @@ void buildPairList(WorldState& s) {
   newOther.clear();
   for (int i = 0; i < sphereCount; ++i) {
     const size_t segmentBegin = newOther.size();
-    if (!s.sphereWide[i]) {
+    if (!s.sphereWide[i] && s.sphereActive[i]) {
       const Vec3& pi = s.spherePos[i];
       const double ri = s.radius[i];
       const int oi = s.owner[i];
@@ -288,6 +320,7 @@ void buildWallList(WorldState& s) {
     const WallState& wall = s.walls[w];
     if (wall.isPlane) {
       for (int i = 0; i < sphereCount; ++i) {
+        if (!s.sphereActive[i]) continue;
         const double d = std::abs((s.spherePos[i] - wall.planePoint).dot(wall.planeNormal));
         if (d < s.radius[i] + 2.0 * s.sphereMargin[i]) found.push_back({i, w, -1});
       }

@@ -144,6 +144,20 @@ struct BondDef {
   int bondType = -1;
 };
 
+/// The domain of a run: an axis-aligned box (unit: m, world). A particle whose centre of mass
+/// leaves it is taken out of the run at the end of that step (docs/dem.md, "The domain"). Not
+/// enabled: no box, every particle stays (the library's default).
+struct DomainBox {
+  bool enabled = false;
+  Vec3 min = Vec3::Zero();  ///< lower corner (unit: m, world), < max on every axis
+  Vec3 max = Vec3::Zero();  ///< upper corner (unit: m, world)
+  /// Whether p lies in the box, faces included (false for NaN: a NaN state is reported as
+  /// such, not taken out).
+  bool contains(const Vec3& p) const {
+    return (p.array() >= min.array()).all() && (p.array() <= max.array()).all();
+  }
+};
+
 /// Everything the World needs at creation. Indices in the defs refer to these vectors.
 struct WorldDef {
   std::vector<MaterialDef> materials;
@@ -176,6 +190,9 @@ struct WorldDef {
   double expectedImpactSpeed = 5.0;
   /// Refuse dt above this fraction of the smallest Hertz contact time (at expectedImpactSpeed).
   double maxStepFractionOfContactTime = 0.1;
+  /// The box particles are kept in (docs/dem.md, "The domain"); every particle's centre of mass
+  /// must be inside it at creation. Not enabled by default.
+  DomainBox domain;
   /// Warn (World::warnings) when dt is above this fraction of the Rayleigh time.
   double warnStepFractionOfRayleighTime = 0.3;
 
@@ -234,6 +251,9 @@ struct EnergyTerms {
   double bondElastic = 0.0;             ///< strain energy of the intact bonds (stored, now)
   double dissipatedBondDamping = 0.0;   ///< work of the bond dampers
   double lostBondBreakage = 0.0;        ///< strain energy of bonds at the step they broke
+  /// Energy of the particles taken out of the domain, at the end of the step that took them:
+  /// kinetic (both) + potential -m g.x + strain of their bonds (accumulated; docs/energy.md).
+  double carriedOutOfDomain = 0.0;
 };
 
 /// Wall-clock time spent in each stage of the step, accumulated (unit: s).
@@ -266,6 +286,23 @@ struct BondBrokenEvent {
   Vec3 position = Vec3::Zero();       ///< bond mid-point (unit: m, world)
   double strainEnergy = 0.0;          ///< elastic energy lost with the bond (unit: J)
   double stressRatio = 0.0;           ///< stress / strength of the mode that broke it (>= 1)
+};
+
+/// A particle taken out of the run because its centre of mass left the domain box
+/// (WorldDef::domain). Events of the last step: World::particleRemovedEvents; all of them:
+/// World::particleRemovalHistory. Energies at the end of the step that took it out.
+struct ParticleRemovedEvent {
+  int particle = -1;                  ///< particle index (stays in the arrays, inactive)
+  double time = 0.0;                  ///< simulated time at the end of the step (unit: s)
+  Vec3 position = Vec3::Zero();       ///< centre of mass (unit: m, world)
+  Vec3 velocity = Vec3::Zero();       ///< of the centre of mass (unit: m/s, world)
+  double kineticTranslational = 0.0;  ///< 1/2 m v^2 (unit: J)
+  double kineticRotational = 0.0;     ///< 1/2 w . L (unit: J)
+  double potential = 0.0;             ///< -m g . x (unit: J; zero at the world origin)
+  double bondStrain = 0.0;            ///< strain energy of the bonds it took with it (unit: J)
+  int bondsRemoved = 0;               ///< its intact bonds, removed with it
+  /// Everything it carried out (unit: J): what EnergyTerms::carriedOutOfDomain adds.
+  double energy() const { return kineticTranslational + kineticRotational + potential + bondStrain; }
 };
 
 /// Loads of one bond in the last step, on its two end particles. Forces in world frame;

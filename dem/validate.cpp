@@ -70,6 +70,13 @@ void checkFields(const WorldDef& def, Problems& problems) {
   if (!(def.maxSkinFactor >= 1.0) || !std::isfinite(def.maxSkinFactor))
     problems.add("world", "maxSkinFactor", def.maxSkinFactor, "must be finite and >= 1");
   if (!finite(def.gravity)) problems.add("world", "gravity", vecText(def.gravity), "must be finite");
+  if (def.domain.enabled) {
+    if (!finite(def.domain.min) || !finite(def.domain.max))
+      problems.add("world", "domain", vecText(def.domain.min) + " .. " + vecText(def.domain.max), "must be finite");
+    else if (!(def.domain.min.array() < def.domain.max.array()).all())
+      problems.add("world", "domain", vecText(def.domain.min) + " .. " + vecText(def.domain.max),
+                   "min must be < max on every axis");
+  }
   if (!(def.expectedImpactSpeed > 0.0) || !std::isfinite(def.expectedImpactSpeed))
     problems.add("world", "expectedImpactSpeed", def.expectedImpactSpeed, "must be finite and > 0 m/s");
 

@@ -260,10 +260,12 @@ void fillCoordinateArrays(WorldState& s) {
     // A clump's 1/I is 0 here: the straight loops leave its spin to the clump pass.
     const bool sphere = s.isotropic[p] && s.firstSphere[p + 1] - s.firstSphere[p] == 1;
     (sphere ? s.sphereParticles : s.clumpParticles).push_back(static_cast<int>(p));
+    // A particle taken out of the domain neither moves nor feels gravity (dem/domain.cpp).
+    const double active = s.particleActive.empty() || s.particleActive[p] ? 1.0 : 0.0;
     for (int a = 0; a < 3; ++a) {
-      s.coordinateInvMass.push_back(s.invMass[p]);
-      s.coordinateInvInertia.push_back(sphere ? s.invInertiaIso[p] : 0.0);
-      s.coordinateWeight.push_back(s.mass[p] * s.def.gravity[a]);
+      s.coordinateInvMass.push_back(active * s.invMass[p]);
+      s.coordinateInvInertia.push_back(sphere ? active * s.invInertiaIso[p] : 0.0);
+      s.coordinateWeight.push_back(active * s.mass[p] * s.def.gravity[a]);
     }
   }
   s.clumpSpinGuess.assign(s.clumpParticles.size(), Vec3::Zero());
@@ -316,6 +318,9 @@ World::World(const WorldDef& def) : m_state(std::make_unique<WorldState>()) {
     if (tp.localSphereCenters.size() != 1) s.allSingleSpheres = false;
   }
 
+  s.particleActive.assign(particleCount, 1);
+  s.sphereActive.assign(s.spherePos.size(), 1);
+  checkParticlesInsideDomain(s);  // throws DefinitionError naming the particles outside
   fillCoordinateArrays(s);
 
   // Walls: weld coincident vertices, build edge ids, place at the initial pose.
@@ -391,6 +396,13 @@ uint32_t World::step() {
   s.time += s.dt;
   ++s.stepCount;
   ++prof.stepCount;
+  // Particles whose centre of mass left the domain, at the end of the step (x and v of t + dt,
+  // the state the energy terms read); not after a non-finite state, which is reported instead.
+  s.removedEvents.clear();
+  if (s.def.domain.enabled && !(status & kStepNonFinite)) {
+    removeParticlesOutsideDomain(s);
+    lap(ticks.integrate);
+  }
 
   // Numerical trouble: the stiffest contact must be resolved by the step. For a Hertz spring
   // of stiffness S_n, the oscillation half-period is pi sqrt(m*/S_n); dt * sqrt(S_n/m*) > 0.3
@@ -449,6 +461,7 @@ Vec3 World::particleAngularMomentum(int i) const { return m_state->angularMoment
 
 void World::setParticleVelocity(int i, const Vec3& velocity, const Vec3& angularVelocity) {
   WorldState& s = *m_state;
+  if (!s.particleActive.at(i)) return;  // taken out of the domain: stays at rest
   s.velocity.at(i) = velocity;
   s.angularVelocity[i] = angularVelocity;
   const Mat3 r = s.orientation[i].toRotationMatrix();
@@ -490,6 +503,7 @@ EnergyTerms World::energy() const {
   e.kineticRotational = 0.0;
   e.potentialGravity = 0.0;
   for (size_t i = 0; i < s.position.size(); ++i) {
+    if (!s.particleActive[i]) continue;  // taken out: its energy is in carriedOutOfDomain
     e.kineticTranslational += 0.5 * s.mass[i] * s.velocity[i].squaredNorm();
     e.kineticRotational += 0.5 * s.angularMomentum[i].dot(s.angularVelocity[i]);
     e.potentialGravity -= s.mass[i] * s.def.gravity.dot(s.position[i]);

@@ -240,6 +240,17 @@ struct WorldState {
   std::vector<Vec3> loadForce;
   std::vector<Vec3> loadTorque;
 
+  // ---- the domain (WorldDef::domain; dem/domain.cpp) ----
+  /// per particle: 1 while in the run, 0 once taken out of the domain (it then stays where it
+  /// left, at rest, with no contacts, bonds, gravity or loads; its index stays valid)
+  std::vector<uint8_t> particleActive;
+  std::vector<uint8_t> sphereActive;  ///< per sphere: its owner's particleActive
+  int removedParticleCount = 0;
+  /// Intact bonds that went with a removed particle (not broken by load: not in bonds.history).
+  int bondsRemovedWithParticles = 0;
+  std::vector<ParticleRemovedEvent> removedEvents;   ///< of the last step
+  std::vector<ParticleRemovedEvent> removedHistory;  ///< every removal since creation
+
   // ---- counters of the last step and accumulated energy ----
   int pairContactCount = 0;
   int wallContactCount = 0;
@@ -278,6 +289,11 @@ void computePairForces(WorldState& s);             // dem/contacts.cpp
 /// if an angular velocity is not finite. dem/clump_integrator.cpp.
 bool integrateClumpsHalf1(WorldState& s, const Vec3* guess);
 bool integrateClumpsHalf2(WorldState& s);
+/// The domain (dem/domain.cpp): at creation, every particle's centre of mass inside the box
+/// (throws DefinitionError naming those outside); at the end of each step, the particles whose
+/// centre of mass left it taken out (their energy booked, their bonds removed, an event each).
+void checkParticlesInsideDomain(const WorldState& s);
+void removeParticlesOutsideDomain(WorldState& s);
 void updateWallVertices(WorldState& s);            // dem/walls.cpp
 void computeWallForces(WorldState& s);             // dem/walls.cpp
 /// Largest rolling-friction torque on `body` that cannot reverse its angular speed in one

@@ -53,6 +53,8 @@ std::string firstDifference(const World& a, const World& b) {
                            eb.workByWalls};
   for (size_t t = 0; t < std::size(termsA); ++t)
     if (!sameBits(termsA[t], termsB[t])) return "energy term " + std::to_string(t);
+  if (!sameBits(ea.carriedOutOfDomain, eb.carriedOutOfDomain)) return "energy carried out of the domain";
+  if (!sameBits(a.particleActive(), b.particleActive())) return "particles removed";
   if (a.intactBondCount() != b.intactBondCount()) return "intact bonds";
   const auto ha = a.bondBreakHistory(), hb = b.bondBreakHistory();
   for (size_t k = 0; k < std::min(ha.size(), hb.size()); ++k)
@@ -170,6 +172,56 @@ TEST(Threads, SettlingSpheresAreBitIdenticalOnOneTwoAndThreeThreads) {
   // and the bottom layer touches the floor.
   EXPECT_GT(mostContacts, 500);
   EXPECT_GT(mostWallContacts, 20);
+}
+
+TEST(Threads, SpheresLeavingTheDomainAreBitIdenticalOnOneTwoAndThreeThreads) {
+  // A jittered lattice (288 spheres) that starts with overlaps, each sphere thrown at up to 2 m/s, in a box
+  // 0.2 r beyond the outermost centres: over the run many leave it (removed in the step's
+  // chunked check) while the rest collide.
+  WorldDef def = test::singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.5, 0.02);
+  const double r = 1e-3;
+  test::addSphereTemplate(def, r);
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (int k = 0; k < 6; ++k)
+    for (int j = 0; j < 8; ++j)
+      for (int i = 0; i < 6; ++i) {
+        const double jitter = 0.05 * r * static_cast<double>((i * 7 + j * 13 + k * 17) % 11 - 5);
+        const Vec3 p(2.1 * r * i + jitter, 2.1 * r * j, r + 2.05 * r * k + jitter);
+        const Vec3 v(static_cast<double>((i * 3 + j * 5 + k * 7) % 5 - 2), static_cast<double>((i * 5 + k * 3) % 5 - 2),
+                     static_cast<double>((j * 7 + k) % 5 - 2));
+        def.particles.push_back(ParticleDef{0, p, Quat::Identity(), v, Vec3::Zero()});
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+  def.gravity = Vec3(0.0, 0.0, -9.81);
+  def.timeStep = 2e-6;
+  def.domain.enabled = true;
+  def.domain.min = lo - Vec3::Constant(0.2 * r);
+  def.domain.max = hi + Vec3::Constant(0.2 * r);
+  std::vector<std::unique_ptr<World>> worlds;
+  for (const int threads : {1, 2, 3}) {
+    worlds.push_back(std::make_unique<World>(def));
+    worlds.back()->setThreadCount(threads);
+    worlds.back()->stateUnchecked().minimumParallelItems = 0;
+  }
+  std::string difference;
+  int differenceStep = -1, mostContacts = 0;
+  for (int k = 0; k < 200 && difference.empty(); ++k) {
+    for (auto& w : worlds) ASSERT_EQ(w->step() & kStepNonFinite, 0u) << w->statusMessage();
+    for (size_t t = 1; t < worlds.size() && difference.empty(); ++t) {
+      difference = firstDifference(*worlds[0], *worlds[t]);
+      if (difference.empty() && worlds[0]->particleRemovalHistory().size() != worlds[t]->particleRemovalHistory().size())
+        difference = "removal history";
+      if (!difference.empty()) differenceStep = k;
+    }
+    mostContacts = std::max(mostContacts, worlds[0]->pairContactCount());
+  }
+  EXPECT_EQ(difference, "") << "first difference at step " << differenceStep;
+  std::printf("spheres leaving the domain: %d of %d removed, %.6g J carried out\n", worlds[0]->removedParticleCount(),
+              worlds[0]->particleCount(), worlds[0]->energy().carriedOutOfDomain);
+  EXPECT_GT(worlds[0]->removedParticleCount(), 20);
+  EXPECT_LT(worlds[0]->removedParticleCount(), 250);
+  EXPECT_GT(mostContacts, 100);
 }
 
 }  // namespace
