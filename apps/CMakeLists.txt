@@ -16,6 +16,8 @@ add_library(agridem_io
   run_values.cpp
   run_profile.cpp
   runner.cpp
+  domain.cpp
+  domain_yaml.cpp
   mesh_report.cpp
   study.cpp
   study_h5.cpp

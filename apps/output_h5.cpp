@@ -212,7 +212,7 @@ struct ResultWriter::Impl {
   std::vector<BodySeries> bodies;
   int64_t pendingRows = 0;  // rows in the columns, not yet written
   // frames
-  Extendible frameTime, pPos, pOri, pVel, pAng, sPos, bIntact, bTime, bMode;
+  Extendible frameTime, pPos, pOri, pVel, pAng, pActive, sPos, bIntact, bTime, bMode;
   std::vector<Extendible> bodyVertices;
   int64_t frames = 0, rows = 0;
   // flushes
@@ -340,6 +340,7 @@ ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, 
       m.pOri = Extendible(fr, "particle_orientation", D, {m.particleCount, 4}, 1);
       m.pVel = Extendible(fr, "particle_velocity", D, {m.particleCount, 3}, 1);
       m.pAng = Extendible(fr, "particle_angular_velocity", D, {m.particleCount, 3}, 1);
+      m.pActive = Extendible(fr, "particle_active", H5::PredType::NATIVE_UINT8, {m.particleCount}, 1);
       m.sPos = Extendible(fr, "sphere_position", D, {m.sphereCount, 3}, 1);
     }
     if (m.bonds) {
@@ -416,6 +417,12 @@ void ResultWriter::appendFrame(const FrameData& f) {
       m.pOri.append(flat(f.particleOrientation).data());
       m.pVel.append(flat(f.particleVelocity).data());
       m.pAng.append(flat(f.particleAngularVelocity).data());
+      if (f.particleActive.size() == m.particleCount) {
+        m.pActive.append(f.particleActive.data());
+      } else {
+        const std::vector<uint8_t> all(m.particleCount, 1);  // no removals given: every particle in
+        m.pActive.append(all.data());
+      }
       m.sPos.append(flat(f.spherePosition).data());
     }
     if (m.bonds) {

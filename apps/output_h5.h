@@ -90,9 +90,12 @@ struct FrameData {
   std::vector<dem::Vec3> particleVelocity;     ///< (unit: m/s)
   std::vector<dem::Vec3> particleAngularVelocity;  ///< (unit: rad/s)
   std::vector<dem::Vec3> spherePosition;       ///< (unit: m)
+  /// Per particle: 1 in the run, 0 taken out of the domain (at rest where it left); empty: all 1.
+  std::vector<uint8_t> particleActive;
   std::vector<uint8_t> bondIntact;             ///< 1 intact, 0 broken, per bond
   std::vector<double> bondBreakTime;           ///< (unit: s), NaN while intact
-  std::vector<int8_t> bondBreakMode;           ///< 0 intact, 1 tension, 2 compression, 3 shear
+  /// 0 intact, 1 tension, 2 compression, 3 shear, 4 removed with a particle that left the domain
+  std::vector<int8_t> bondBreakMode;
   std::vector<std::vector<dem::Vec3>> bodyVertices;  ///< per body, world positions (unit: m)
 };
 

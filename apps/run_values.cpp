@@ -8,19 +8,19 @@
 namespace app {
 
 const std::vector<std::string> kEnergyTerms = {
-    "particle_kinetic_translational", "particle_kinetic_rotational", "particle_potential",
-    "contact_normal_strain",          "contact_tangential_strain",   "bond_strain",
+    "particle_kinetic_translational", "particle_kinetic_rotational",   "particle_potential",
+    "contact_normal_strain",          "contact_tangential_strain",     "bond_strain",
     "dissipated_normal_damping",      "dissipated_tangential_damping", "dissipated_friction",
-    "dissipated_rolling_friction",    "dissipated_bond_damping",     "lost_bond_breakage",
-    "work_by_walls",                  "body_kinetic",                "body_potential",
-    "drive_work",                     "total"};
+    "dissipated_rolling_friction",    "dissipated_bond_damping",       "lost_bond_breakage",
+    "carried_out_of_domain",          "work_by_walls",                 "body_kinetic",
+    "body_potential",                 "drive_work",                    "total"};
 
 std::vector<double> ledgerValues(const coupling::EnergyLedger& l) {
   return {l.particleKineticTranslational, l.particleKineticRotational, l.particlePotential,
           l.contactNormalStrain, l.contactTangentialStrain, l.bondStrain,
           l.dissipatedNormalDamping, l.dissipatedTangentialDamping, l.dissipatedFriction,
           l.dissipatedRollingFriction, l.dissipatedBondDamping, l.lostBondBreakage,
-          l.workByWalls, l.bodyKinetic, l.bodyPotential, l.driveWork, l.total};
+          l.carriedOutOfDomain, l.workByWalls, l.bodyKinetic, l.bodyPotential, l.driveWork, l.total};
 }
 
 std::string motionName(machine::MotionType m) {

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <thread>
 
+#include "apps/domain.h"
 #include "apps/output_files.h"
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
@@ -298,6 +299,8 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options) {
       throw ScenarioError({def.file + ": solver.time_step = auto: " + e.what()});
     }
   }
+  // The domain box: solver.domain or the default (apps/domain.h).
+  out.notes.push_back(setUpDomain(def, out.sim, options && options->duration ? *options->duration : def.solver.duration));
   // Extent of the specimen along the test direction (compression: the diameter).
   if (def.specimen.kind == SpecimenKind::Internode) {
     out.specimenExtentAlongTest = def.specimen.diameter;
@@ -334,7 +337,7 @@ std::vector<std::string> summaryKeys(TestKind kind) {
   std::vector<std::string> keys = {"scenario", "status", "steps", "simulated_time_s", "wall_time_s",
                                    "time_step_s", "particle_count", "bond_count", "bonds_broken",
                                    "energy_residual_relative", "loading_speedup", "threads",
-                                   "large_overlap_steps", "profile"};
+                                   "large_overlap_steps", "particles_removed", "profile"};
   switch (kind) {
     case TestKind::Bending:
       keys.insert(keys.end(), {"peak_force_N", "displacement_at_peak_m", "real_loading_speed_m_s",
@@ -390,6 +393,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
                                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   sim->worldUnchecked().setThreadCount(threads);
   log << "threads: " << world.threadCount() << "\n";
+  DomainWatch domainWatch(def, world, prep.sim.world.domain);  // particles that leave the domain
 
   RunReport report;
   OutputFolder folder;
@@ -492,7 +496,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   auto makeRow = [&](SeriesRow& row) {
     row.time = sim->time();
     row.steps = world.stepCount();
-    row.bondsBroken = world.bondCount() - world.intactBondCount();
+    row.bondsBroken = world.brokenBondCount();
     for (int b = 0; b < mach.bodyCount(); ++b) {
       const machine::Pose pose = mach.partPose(b);
       row.position.push_back(pose.position);
@@ -536,6 +540,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
         f.bondBreakMode[i] = static_cast<int8_t>(1 + static_cast<int>(e.mode));
       }
     }
+    markRemovedInFrame(world, f);  // particles and bonds the domain took out (apps/domain.h)
     for (int b = 0; b < mach.bodyCount(); ++b) {
       std::vector<Eigen::Vector3d> v;
       mach.worldVertices(b, v);
@@ -628,6 +633,13 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
       stepStatus = sim->advance();
       ++steps;
       const double t = sim->time();
+      if (domainWatch.update(log, options.progressOnTerminal)) {  // too many particles left
+        status = "failed: " + domainWatch.stopMessage();
+        report.exitCode = kExitNumerical;
+        report.message = domainWatch.stopMessage() + "; output up to here kept";
+        writeOutput(true);
+        break;
+      }
       // Per-step measurements.
       const auto measureStart = std::chrono::steady_clock::now();
       const double f = testForce();
@@ -706,12 +718,13 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
         std::ostringstream line;
         line << "t = " << std::fixed << std::setprecision(4) << t << " / " << expectedEnd << " s | "
              << std::setprecision(0) << rate << " steps/s | left " << formatDuration(left) << " | bonds broken "
-             << (world.bondCount() - world.intactBondCount());
+             << (world.brokenBondCount());
         if (options.progressOnTerminal) log << "\r" << line.str() << "   " << std::flush;
         else log << line.str() << "\n";
       }
     }
     if (options.progressOnTerminal && !options.quiet) log << "\n";
+    if (!domainWatch.closingLine().empty()) log << domainWatch.closingLine() << "\n";
     // Final state, if not just written.
     if (frameTimes.empty() || frameTimes.back() < sim->time()) {
       writeOutput(true);
@@ -747,11 +760,12 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   num("time_step_s", dt);
   num("particle_count", world.particleCount());
   num("bond_count", world.bondCount());
-  num("bonds_broken", world.bondCount() - world.intactBondCount());
+  num("bonds_broken", world.brokenBondCount());
   num("energy_residual_relative", ledger.relativeResidual);
   num("loading_speedup", prep.speedup);
   num("threads", world.threadCount());
   num("large_overlap_steps", static_cast<double>(largeOverlapSteps));
+  num("particles_removed", domainWatch.removedCount());
   switch (def.test.kind) {
     case TestKind::Bending:
       num("peak_force_N", peakForce);

@@ -177,6 +177,12 @@ struct SolverSpec {
   /// false (default) stops the run; true counts it, warns once and goes on (soft materials
   /// such as the study's pith, G = 1 MPa, reach such overlaps under loads of a few newtons).
   bool continueOnLargeOverlap = false;
+  /// solver.domain: the box particles are kept in (unit: m, world); empty: the default, the
+  /// parts and the specimen grown by a margin (apps/domain.h, docs/scenarios.md).
+  std::optional<std::pair<dem::Vec3, dem::Vec3>> domain;
+  SourceRef domainRef;              ///< where solver.domain was written
+  /// Share of the specimen's particles that may leave the domain before the run stops (failed).
+  double maxRemovedFraction = 0.2;
 };
 
 /// Output settings.

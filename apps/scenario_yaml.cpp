@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "apps/domain_yaml.h"
 #include "apps/units.h"
 #include "apps/map_reader.h"
 #include "apps/yaml_tree.h"
@@ -414,6 +415,7 @@ class ScenarioParser {
     s.expectedImpactSpeed = r.quantity("expected_impact_speed", dim::kSpeed, kPositive, s.expectedImpactSpeed);
     s.loadingSpeedup = r.quantity("loading_speedup", dim::kDimensionless, Range{1.0, 1e6, false, false}, 1.0);
     s.continueOnLargeOverlap = r.choice("large_overlap", {"stop", "warn"}, false).value_or("stop") == "warn";
+    readSolverDomain(r, s, m_problems);  // solver.domain, solver.max_removed_fraction (apps/domain_yaml.cpp)
     r.finish();
   }
 

@@ -25,6 +25,7 @@ EnergyLedger computeEnergyLedger(const dem::World& world, const machine::Machine
   l.dissipatedRollingFriction = e.dissipatedRollingFriction;
   l.dissipatedBondDamping = e.dissipatedBondDamping;
   l.lostBondBreakage = e.lostBondBreakage;
+  l.carriedOutOfDomain = e.carriedOutOfDomain;
   l.workByWalls = e.workByWalls;
 
   // Bodies: energies and drive work from the machine, the work on the particles from the wall.
@@ -54,7 +55,7 @@ EnergyLedger computeEnergyLedger(const dem::World& world, const machine::Machine
              l.contactNormalStrain + l.contactTangentialStrain + l.bondStrain + l.bodyKinetic + l.bodyPotential;
   l.dissipated = l.dissipatedNormalDamping + l.dissipatedTangentialDamping + l.dissipatedFriction +
                  l.dissipatedRollingFriction + l.dissipatedBondDamping + l.lostBondBreakage;
-  l.total = l.stored + l.dissipated;
+  l.total = l.stored + l.dissipated + l.carriedOutOfDomain;
 
   const EnergyLedger& ref = reference ? *reference : l;
   l.referenceTotal = ref.total;
@@ -63,7 +64,8 @@ EnergyLedger computeEnergyLedger(const dem::World& world, const machine::Machine
   l.residual = (l.total - ref.total) - driveInput - unboundInput;
 
   // Energy exchanged: what went through the works and into dissipation since the reference.
-  double exchanged = std::abs(unboundInput) + (l.dissipated - ref.dissipated);
+  double exchanged =
+      std::abs(unboundInput) + (l.dissipated - ref.dissipated) + (l.carriedOutOfDomain - ref.carriedOutOfDomain);
   for (int b = 0; b < bodyCount; ++b) {
     const size_t i = static_cast<size_t>(b);
     const double refWall = i < ref.bodies.size() ? ref.bodies[i].workOnParticles : 0.0;

@@ -7,6 +7,8 @@
 //            + all dissipation so far (contact normal and tangential dashpots, Coulomb sliding,
 //              rolling friction, bond dashpots, strain energy lost at bond breaks)
 //            + kinetic + potential energy of the dynamic machine bodies
+//            + the energy particles carried out of the domain (kinetic, potential and bond
+//              strain of each particle taken out, at the step it left)
 //   residual = (total - reference total) - (work input by the kinematic drives since the
 //              reference) - (work of walls bound to no body since the reference)
 //
@@ -52,6 +54,9 @@ struct EnergyLedger {
   double dissipatedRollingFriction = 0.0;  ///< rolling-friction torques, accumulated
   double dissipatedBondDamping = 0.0;      ///< bond dashpots, accumulated
   double lostBondBreakage = 0.0;           ///< strain energy of bonds when they broke, accumulated
+  /// Energy of the particles taken out of the domain (kinetic + potential + their bonds'
+  /// strain when they left), accumulated: it left the system, like heat, but is not heat.
+  double carriedOutOfDomain = 0.0;
   double workByWalls = 0.0;                ///< work of all walls on the particles (dem), accumulated
   double workByUnboundWalls = 0.0;         ///< part of workByWalls done by walls bound to no body
   // ---- machine bodies, indexed by machine::BodyIndex ----
@@ -62,14 +67,14 @@ struct EnergyLedger {
   // ---- balance ----
   double stored = 0.0;      ///< kinetic + potential + strain of particles and bodies
   double dissipated = 0.0;  ///< sum of the dissipated and lost terms
-  double total = 0.0;       ///< stored + dissipated
+  double total = 0.0;       ///< stored + dissipated + carriedOutOfDomain
   double referenceTotal = 0.0;  ///< total of the reference ledger (the run's start)
   /// (total - referenceTotal) - (driveWork - reference driveWork) - (workByUnboundWalls -
   /// reference workByUnboundWalls): energy created (> 0) or lost (< 0) by the numerics.
   double residual = 0.0;
   /// Scale of the energy that moved since the reference: sum over bodies of |workOnParticles
   /// change| + sum over kinematic bodies of |driveWork change| + |workByUnboundWalls change|
-  /// + (dissipated - reference dissipated) (docs/energy.md).
+  /// + (dissipated - reference dissipated) + (carriedOutOfDomain - its reference) (docs/energy.md).
   double energyExchanged = 0.0;
   /// residual / energyExchanged; 0 when both are 0, +-infinity when only the residual is not.
   double relativeResidual = 0.0;

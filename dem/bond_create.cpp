@@ -578,6 +578,7 @@ double World::bondCriticalTimeStep() const {
 void World::setParticleLoad(int i, const Vec3& force, const Vec3& torque) {
   WorldState& s = *m_state;
   if (i < 0 || i >= static_cast<int>(s.position.size())) return;
+  if (!s.particleActive[i]) return;  // taken out of the domain: no load moves it again
   if (s.loadForce.empty()) {
     s.loadForce.assign(s.position.size(), Vec3::Zero());
     s.loadTorque.assign(s.position.size(), Vec3::Zero());

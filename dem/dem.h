@@ -112,7 +112,7 @@ class World {
   double bondCriticalTimeStep() const;
   /// Sets a constant external force (unit: N, world) and torque about the COM (unit: N m,
   /// world) on a particle, added every step until changed (loads of tests and test rigs).
-  /// An index out of range is ignored.
+  /// An index out of range, or a particle taken out of the domain, is ignored.
   void setParticleLoad(int particleIndex, const Vec3& force, const Vec3& torque);
 
   // ---- the domain (WorldDef::domain; docs/dem.md, "The domain") ----

@@ -4,6 +4,8 @@ agridem_add_test(apps_units_test SOURCES units_test.cpp LIBS agridem_io)
 agridem_add_test(apps_scenario_yaml_test SOURCES scenario_yaml_test.cpp LIBS agridem_io)
 agridem_add_test(apps_output_test SOURCES output_test.cpp LIBS agridem_io)
 agridem_add_test(apps_smoke_test SOURCES smoke_test.cpp LIBS agridem_io)
+# The domain: solver.domain, the default box, removals counted, the stop (a few seconds).
+agridem_add_test(apps_domain_test SOURCES domain_test.cpp LIBS agridem_io)
 agridem_add_test(apps_cli_test SOURCES cli_test.cpp LIBS agridem_io)
 target_compile_definitions(apps_cli_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
 add_dependencies(apps_cli_test agridem)

@@ -112,6 +112,7 @@ TEST(ScenarioSmoke, ShortCharpyCutEndToEnd) {
   EXPECT_NEAR(value("impact_speed_m_s"), 3.47, 0.01 * 3.47);
   EXPECT_NEAR(value("simulated_time_s"), 10.0e-3, 1e-5);
   EXPECT_GT(value("bonds_broken"), 0.0);
+  EXPECT_EQ(value("particles_removed"), 0.0);  // the default domain holds every particle
   EXPECT_GT(value("cutting_work_trapezoid_J"), 0.0);
   EXPECT_TRUE(fs::exists(fs::path(opt.outputDir) / "charpy_cutting_curve.csv"));
 }

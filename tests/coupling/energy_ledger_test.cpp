@@ -25,7 +25,8 @@ void expectTermsAddUp(const EnergyLedger& l) {
                             l.dissipatedRollingFriction + l.dissipatedBondDamping + l.lostBondBreakage;
   EXPECT_DOUBLE_EQ(l.stored, stored);
   EXPECT_DOUBLE_EQ(l.dissipated, dissipated);
-  EXPECT_DOUBLE_EQ(l.total, stored + dissipated);
+  EXPECT_DOUBLE_EQ(l.total, stored + dissipated + l.carriedOutOfDomain);
+  EXPECT_GE(l.carriedOutOfDomain, 0.0 * l.total);
   EXPECT_GE(l.dissipatedNormalDamping, 0.0);
   EXPECT_GE(l.dissipatedTangentialDamping, 0.0);
   EXPECT_GE(l.dissipatedFriction, 0.0);
@@ -69,6 +70,55 @@ TEST(CouplingEnergyLedger, BouncingSphereOnStaticPartBalances) {
   EXPECT_LT(std::abs(l.relativeResidual), 3e-3);
   std::printf("[bounce] dropped %.6e J, dissipated %.6e J, residual %.2e J (%.2e of exchanged)\n", drop, l.dissipated,
               l.residual, l.relativeResidual);
+}
+
+// Two spheres: one bounces on a static block (the DEM's usual residual, a few 1e-3 of what it
+// dissipates), the other is thrown up at v0 = 2 m/s from z0 = 30 mm and leaves the domain
+// through its top face. The ledger books what the thrown one carried out: 1/2 m v0^2 + m g z0
+// (potential zero at the world origin; Verlet keeps the energy of a free flight in constant
+// gravity exactly), and the residual is that of the same run without the box, where the
+// thrown sphere stays.
+TEST(CouplingEnergyLedger, ParticleThrownOutOfTheDomainIsBookedAsCarriedOut) {
+  const double radius = 5e-3, dt = 2.5e-6, v0 = 2.0, z0 = 0.03, h = 0.1;
+  SimulationDef def;
+  def.world = test::makeWorldDef(radius, 1000.0, 1e7, dt, Vec3(0, 0, -kG));
+  def.machine.gravity = def.world.gravity;
+  dem::ParticleDef bouncing;
+  bouncing.position = Vec3(0.004, -0.003, radius + 0.02);
+  dem::ParticleDef thrown;
+  thrown.position = Vec3(0.1, 0.0, z0);
+  thrown.velocity = Vec3(0.0, 0.0, v0);
+  def.world.particles = {bouncing, thrown};
+  PartDef block;
+  block.body.name = "block";
+  block.body.mesh = test::makeBox(Vec3(-0.02, -0.02, -0.01), Vec3(0.02, 0.02, 0.0));
+  block.wallMaterial = 1;
+  def.parts.push_back(block);
+  SimulationDef boxed = def;
+  boxed.world.domain.enabled = true;
+  boxed.world.domain.min = Vec3(-0.2, -0.2, -0.05);
+  boxed.world.domain.max = Vec3(0.2, 0.2, h);
+  Simulation open(def), sim(boxed);
+  EXPECT_EQ(sim.referenceLedger().carriedOutOfDomain, 0.0);
+  // The thrown sphere passes z = h after 0.04 s and is back below z0 after 0.41 s: stop before.
+  ASSERT_EQ(sim.advanceTo(0.3), dem::kStepOk) << sim.statusMessage();
+  ASSERT_EQ(open.advanceTo(0.3), dem::kStepOk) << open.statusMessage();
+  ASSERT_EQ(sim.world().removedParticleCount(), 1);
+  EXPECT_EQ(sim.world().particleRemovalHistory()[0].particle, 1);
+  const EnergyLedger l = sim.energyLedger(), o = open.energyLedger();
+  expectTermsAddUp(l);
+  const double m = sim.world().particleMass(1);
+  const double carried = 0.5 * m * v0 * v0 + m * kG * z0;
+  EXPECT_NEAR(l.carriedOutOfDomain, carried, 1e-11 * carried);  // round-off of 16 000 steps
+  EXPECT_EQ(o.carriedOutOfDomain, 0.0);
+  // The bouncer dissipated the same in both; the residual stays at its usual level.
+  EXPECT_EQ(l.dissipated, o.dissipated);
+  EXPECT_NEAR(l.residual, o.residual, 1e-10 * carried);  // round-off of the free flight in `open`
+  EXPECT_GT(std::abs(l.residual), 1e-9);  // the bouncer's own, DEM dashpot bookkeeping
+  EXPECT_NEAR(l.energyExchanged, o.energyExchanged + carried, 1e-11 * carried);
+  EXPECT_LT(std::abs(l.relativeResidual), 3e-3);
+  std::printf("[domain] carried out %.9e J (1/2 m v0^2 + m g z0 = %.9e J), residual %.2e J (without the box %.2e J)\n",
+              l.carriedOutOfDomain, carried, l.residual, o.residual);
 }
 
 // A kinematic jaw moving down at 20 mm/s presses a sphere onto a static support: the drive's

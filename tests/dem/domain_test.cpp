@@ -271,6 +271,7 @@ TEST(Domain, AStrayLeavingTheBoxNeitherStretchesTheGridNorRebuildsTheLists) {
   EXPECT_EQ(after.dims, b.dims);
   EXPECT_EQ(after.cellSize, b.cellSize);
   EXPECT_EQ(after.origin, b.origin);
+  std::printf("cell size: bulk %.4g m, with the stray in no box %.4g m\n", b.cellSize, u.cellSize);
   EXPECT_GT(u.cellSize, 4.0 * b.cellSize);  // the stray, 2 m away, stretched the cells
   // From here on the boxed world does not rebuild at all (the bulk is at rest); the other one
   // every few dozen steps.
