@@ -39,6 +39,11 @@ struct Bounds {
 }  // namespace
 
 dem::DomainBox defaultDomain(const ScenarioDef& def, const coupling::SimulationDef& sim, double duration) {
+  // Without a part nothing holds the specimen: its free flight is what such a run is about (a
+  // verification case), so there is no box unless solver.domain gives one.
+  bool anyMesh = false;
+  for (const coupling::PartDef& part : sim.parts) anyMesh = anyMesh || !part.body.mesh.vertices.empty();
+  if (!anyMesh) return dem::DomainBox{};
   Bounds b;
   forEachSpecimenSphere(sim.world, [&](int, const dem::Vec3& c, double r) { b.add(c, r); });
   for (size_t i = 0; i < sim.parts.size(); ++i) {
@@ -83,7 +88,9 @@ std::string setUpDomain(const ScenarioDef& def, coupling::SimulationDef& sim, do
   dem::DomainBox& box = sim.world.domain;
   if (!def.solver.domain) {
     box = defaultDomain(def, sim, duration);
-    if (!box.enabled) return "domain: none (the default box around the parts and the specimen is not finite)";
+    if (!box.enabled)
+      return "domain: none (no default box: no part with a mesh, or parts beyond finite coordinates; solver.domain "
+             "sets one)";
     note << "domain: " << vecText(box.min) << " .. " << vecText(box.max)
          << " m (default: the parts with their sweep and the specimen, " << 100.0 * kDefaultDomainMargin
          << " % of the largest extent added on each side)";

@@ -24,6 +24,8 @@ inline constexpr double kDefaultDomainMargin = 0.5;
 /// velocity when the duration is open; a hinged part: the sphere of its farthest vertex about
 /// the pivot, every angle; a free dynamic part: its start only), grown on each side by
 /// kDefaultDomainMargin of the box's largest extent. `duration`: the run's (s), may be infinite.
+/// Not enabled (no box) for a scenario without parts: nothing holds its specimen, whose free
+/// flight is then the point of the run (a verification case).
 dem::DomainBox defaultDomain(const ScenarioDef& def, const coupling::SimulationDef& sim, double duration);
 
 /// Sets sim.world.domain from solver.domain, or to defaultDomain. Returns the log's note line

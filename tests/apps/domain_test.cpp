@@ -121,6 +121,30 @@ TEST(Domain, TheDefaultBoxHoldsThePartsTheSpecimenAndAMargin) {
   EXPECT_NE(readText(dir / "out" / "summary.json").find("\"particles_removed\": 1"), std::string::npos);
 }
 
+TEST(Domain, WithoutPartsThereIsNoDefaultBox) {
+  // A ball in free flight with nothing to hold it (a verification case): it falls 20 mm in
+  // 64 ms, far past any box around itself, and stays in the run.
+  const ScratchDir scratch("agridem_domain_free");
+  const fs::path& dir = scratch.path();
+  writeFile(dir / "fall.yaml", R"(
+materials:
+  grain: {density: 1200 kg/m^3, shear_modulus: 10 MPa, poisson: 0.25}
+templates:
+  ball: {type: sphere, radius: 2.5 mm, material: grain}
+specimen:
+  type: particles
+  particles:
+    - {template: ball, position: [0, 0, 0]}
+solver: {time_step: auto, duration: 64 ms}
+output: {interval: 32 ms}
+)");
+  std::ostringstream log;
+  const RunReport r = runQuiet(loadScenario((dir / "fall.yaml").string()), dir / "out", log);
+  ASSERT_EQ(r.exitCode, kExitOk) << r.message;
+  EXPECT_NE(log.str().find("domain: none (no default box: no part with a mesh"), std::string::npos) << log.str();
+  EXPECT_NE(readText(dir / "out" / "summary.json").find("\"particles_removed\": 0"), std::string::npos);
+}
+
 TEST(Domain, BadDomainsAreNamedWithFileLineAndKey) {
   const ScratchDir scratch("agridem_domain_bad");
   const fs::path& dir = scratch.path();

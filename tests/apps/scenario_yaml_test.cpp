@@ -128,7 +128,8 @@ TEST(ScenarioYaml, UnknownKeyWithNearestKnownKey) {
             std::vector<std::string>{"test.yaml:5: materials.steel.poison: unknown key (did you mean \"poisson\"?)"});
   EXPECT_EQ(problemsOf(edited("loading_speedup: 100", "loading_speedup: 100\n  threads: 4")),
             std::vector<std::string>{"test.yaml:30: solver.threads: unknown key (known keys: time_step, auto_fraction, "
-                                     "duration, stop, gravity, skin, expected_impact_speed, loading_speedup, large_overlap)"});
+                                     "duration, stop, gravity, skin, expected_impact_speed, loading_speedup, large_overlap, "
+                                     "max_removed_fraction, domain)"});
 }
 
 TEST(ScenarioYaml, WrongType) {

@@ -280,6 +280,8 @@ TEST(Domain, AStrayLeavingTheBoxNeitherStretchesTheGridNorRebuildsTheLists) {
     ASSERT_EQ(world.step(), kStepOk);
     ASSERT_EQ(stretched.step(), kStepOk);
   }
+  std::printf("rebuilds over 1000 steps: %d with the box, %d without\n", world.profile().rebuildCount - rebuilds,
+              stretched.profile().rebuildCount - stretchedRebuilds);
   EXPECT_EQ(world.profile().rebuildCount, rebuilds);
   EXPECT_GE(stretched.profile().rebuildCount - stretchedRebuilds, 10);
 }
