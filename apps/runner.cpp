@@ -718,7 +718,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
         std::ostringstream line;
         line << "t = " << std::fixed << std::setprecision(4) << t << " / " << expectedEnd << " s | "
              << std::setprecision(0) << rate << " steps/s | left " << formatDuration(left) << " | bonds broken "
-             << (world.brokenBondCount());
+             << world.brokenBondCount();
         if (options.progressOnTerminal) log << "\r" << line.str() << "   " << std::flush;
         else log << line.str() << "\n";
       }

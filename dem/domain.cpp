@@ -118,7 +118,6 @@ void checkParticlesInsideDomain(const WorldState& s) {
 }
 
 void removeParticlesOutsideDomain(WorldState& s) {
-  s.removedEvents.clear();  // World::step clears them too, also in a step that does not come here
   if (!s.def.domain.enabled || s.removedParticleCount == static_cast<int>(s.position.size())) return;
   if (!anyParticleOutside(s)) return;
   const int n = static_cast<int>(s.position.size());

@@ -343,6 +343,7 @@ uint32_t World::step() {
   WorldState& s = *m_state;
   StepProfile& prof = s.profile;
   uint32_t status = kStepOk;
+  s.removedEvents.clear();  // the particles this step takes out of the domain (dem/domain.cpp)
 
   // Stage timers: one clock read per stage boundary (stageClock).
   WorldState::StageTicks& ticks = s.stageTicks;
@@ -398,7 +399,6 @@ uint32_t World::step() {
   ++prof.stepCount;
   // Particles whose centre of mass left the domain, at the end of the step (x and v of t + dt,
   // the state the energy terms read); not after a non-finite state, which is reported instead.
-  s.removedEvents.clear();
   if (s.def.domain.enabled && !(status & kStepNonFinite)) {
     removeParticlesOutsideDomain(s);
     lap(ticks.integrate);
