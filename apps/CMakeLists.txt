@@ -31,6 +31,8 @@ add_library(agridem_io
   mesh_distance.cpp
   setup_check.cpp
   preview.cpp
+  domain.cpp
+  domain_yaml.cpp
   mesh_report.cpp
   study.cpp
   study_h5.cpp

@@ -52,6 +52,12 @@ void endNonFinite(RunState& run, double t) {
   run.report.message = "numerical trouble " + at + ": non-finite state of " + run.nonFinite + "; output up to here kept";
 }
 
+void endTooManyRemoved(RunState& run, const std::string& why) {
+  run.status = "failed: " + why;
+  run.report.exitCode = kExitNumerical;
+  run.report.message = why + "; output up to here kept";
+}
+
 // An output error while the run writes its rows and frames: the result file is incomplete,
 // which is what the caller must know first (it replaces an earlier status).
 void endOutputError(RunState& run, const std::string& what) {
@@ -101,11 +107,12 @@ void finishRun(RunState& run) {
   num("time_step_s", run.dt);
   num("particle_count", world.particleCount());
   num("bond_count", world.bondCount());
-  num("bonds_broken", world.bondCount() - world.intactBondCount());
+  num("bonds_broken", world.brokenBondCount());
   num("energy_residual_relative", ledger.relativeResidual);
   num("loading_speedup", run.prep.speedup);
   num("threads", world.threadCount());
   num("large_overlap_steps", static_cast<double>(run.measured.largeOverlapSteps));
+  num("particles_removed", run.domainWatch ? run.domainWatch->removedCount() : 0);
   addTestFigures(run, s);
   const RunProfile profile =
       collectProfile(world.profile(), run.sim->profile(), run.writer->profile(), run.timers, run.loopSeconds, report.steps);

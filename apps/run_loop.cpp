@@ -18,7 +18,8 @@ namespace {
 
 bool stopRequested(const RunState& run) { return run.options.stopRequested && run.options.stopRequested->load(); }
 
-int64_t bondsBroken(const dem::World& world) { return world.bondCount() - world.intactBondCount(); }
+// Broken by load (bonds that went with a particle out of the domain are not counted here).
+int64_t bondsBroken(const dem::World& world) { return world.brokenBondCount(); }
 
 // Where the run is expected to end, for the progress line (unit: s): the duration, when the
 // stop part will have moved its displacement at its start speed, or the step limit.
@@ -68,6 +69,11 @@ void stepUntilTheEnd(RunState& run, ProgressReporter* progress, std::chrono::ste
     ++steps;
     if (run.options.afterStep) run.options.afterStep(sim);
     const double t = sim.time();
+    if (run.domainWatch && run.domainWatch->update(run.log, progress && progress->lineOpen())) {
+      endTooManyRemoved(run, run.domainWatch->stopMessage());  // too many particles left the domain
+      writeOutput(run, true);
+      return;
+    }
     {
       const ScopedTimer timer(run.timers.measurements);
       measureStep(run);
@@ -126,6 +132,8 @@ void runStepLoop(RunState& run) {
   if (progress) progress->start(sim.time(), bondsBroken(world));
   try {
     stepUntilTheEnd(run, progress ? &*progress : nullptr, wallStart);
+    if (run.domainWatch && !run.domainWatch->closingLine().empty())
+      run.log << (progress && progress->lineOpen() ? "\n" : "") << run.domainWatch->closingLine() << "\n";
     // The final state, if not just written.
     if (run.frameTimes.empty() || run.frameTimes.back() < sim.time()) {
       writeOutput(run, true);

@@ -68,7 +68,7 @@ void makeRow(RunState& run, SeriesRow& row) {
   const coupling::Simulation& sim = *run.sim;
   row.time = sim.time();
   row.steps = world.stepCount();
-  row.bondsBroken = world.bondCount() - world.intactBondCount();
+  row.bondsBroken = world.brokenBondCount();
   for (int b = 0; b < mach.bodyCount(); ++b) {
     const machine::Pose pose = mach.partPose(b);
     row.position.push_back(pose.position);
@@ -116,6 +116,7 @@ void makeFrame(const RunState& run, FrameData& f) {
       f.bondBreakMode[i] = static_cast<int8_t>(1 + static_cast<int>(e.mode));
     }
   }
+  markRemovedInFrame(world, f);  // particles and bonds the domain took out (apps/domain.h)
   for (int b = 0; b < mach.bodyCount(); ++b) {
     std::vector<Eigen::Vector3d> v;
     mach.worldVertices(b, v);

@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "apps/build_problem.h"
+#include "apps/domain.h"
 #include "apps/part_mesh.h"
 #include "apps/run_stages.h"
 #include "apps/setup_check.h"
@@ -278,6 +279,8 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options) {
                           ": solver.time_step = auto: " + e.what()});
     }
   }
+  // The domain box: solver.domain or the default (apps/domain.h).
+  out.notes.push_back(setUpDomain(def, out.sim, options && options->duration ? *options->duration : def.solver.duration));
   // Extent of the specimen along the test direction (compression: the diameter).
   if (def.specimen.kind == SpecimenKind::Internode) {
     out.specimenExtentAlongTest = def.specimen.diameter;
@@ -332,7 +335,7 @@ std::vector<std::string> summaryKeys(TestKind kind) {
   std::vector<std::string> keys = {"scenario", "status", "steps", "simulated_time_s", "wall_time_s",
                                    "time_step_s", "particle_count", "bond_count", "bonds_broken",
                                    "energy_residual_relative", "loading_speedup", "threads",
-                                   "large_overlap_steps", "profile"};
+                                   "large_overlap_steps", "particles_removed", "profile"};
   switch (kind) {
     case TestKind::Bending:
       keys.insert(keys.end(), {"peak_force_N", "displacement_at_peak_m", "real_loading_speed_m_s",

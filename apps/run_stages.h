@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/domain.h"
 #include "apps/output_files.h"
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
@@ -99,6 +100,8 @@ struct RunState {
   RunReport report;
   /// The first non-finite body, wall, bond or ledger state seen (apps/state_watch.h).
   std::string nonFinite;
+  /// The particles that leave the domain (apps/domain.h); set once the Simulation is built.
+  std::optional<DomainWatch> domainWatch;
 
   const dem::World& world() const { return sim->world(); }
   const machine::Machine& machine() const { return sim->machine(); }
@@ -144,6 +147,9 @@ void endInterrupted(RunState& run);                        ///< Ctrl-C or SIGTER
 void endNumerical(RunState& run, double t, const std::string& what);
 /// A non-finite state (run.nonFinite) seen at simulated time `t`: 4.
 void endNonFinite(RunState& run, double t);
+/// More than solver.max_removed_fraction of the particles left the domain (`why` says how
+/// many, where, what to check): 4.
+void endTooManyRemoved(RunState& run, const std::string& why);
 void endOutputError(RunState& run, const std::string& what);  ///< a file not written: 5
 void endInternalError(RunState& run, const std::string& what);  ///< a bug: 1
 /// Whether the status already says failed (the first failure stays the status).

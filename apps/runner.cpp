@@ -47,6 +47,7 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
                                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   run.sim->worldUnchecked().setThreadCount(threads);
   run.log << "threads: " << run.world().threadCount() << "\n";
+  run.domainWatch.emplace(def, run.world(), run.prep.sim.world.domain);  // particles that leave the domain
 
   // 2. The output folder and the result file. From here on a stop request is the run's to
   // honour (status interrupted), no longer the signal handler's (apps/stop_signal.h).

@@ -200,6 +200,12 @@ struct SolverSpec {
   /// Smallest distance a moving part may come to any other part over the run's motion (unit: m;
   /// the set-up check, apps/setup_check.h): rigid parts do not see each other.
   double minClearance = 0.5e-3;
+  /// solver.domain: the box particles are kept in (unit: m, world); empty: the default, the
+  /// parts and the specimen grown by a margin (apps/domain.h, docs/scenarios.md).
+  std::optional<std::pair<dem::Vec3, dem::Vec3>> domain;
+  SourceRef domainRef;              ///< where solver.domain was written
+  /// Share of the specimen's particles that may leave the domain before the run stops (failed).
+  double maxRemovedFraction = 0.2;
 };
 
 /// Output settings.

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "apps/input_file.h"
+#include "apps/domain_yaml.h"
 #include "apps/units.h"
 #include "apps/map_reader.h"
 #include "apps/mesh_report.h"
@@ -407,6 +408,7 @@ class ScenarioParser {
     s.loadingSpeedup = r.quantity("loading_speedup", dim::kDimensionless, Range{1.0, 1e6, false, false}, 1.0);
     s.continueOnLargeOverlap = r.choice("large_overlap", {"stop", "warn"}, false).value_or("stop") == "warn";
     s.minClearance = r.quantity("min_clearance", dim::kLength, kNonNegative, s.minClearance);
+    readSolverDomain(r, s, m_problems);  // solver.domain, solver.max_removed_fraction (apps/domain_yaml.cpp)
     r.finish();
   }
 

@@ -30,7 +30,7 @@ ENERGY_TERMS = (
     "particle_kinetic_translational", "particle_kinetic_rotational", "particle_potential",
     "contact_normal_strain", "contact_tangential_strain", "bond_strain",
     "dissipated_normal_damping", "dissipated_tangential_damping", "dissipated_friction",
-    "dissipated_rolling_friction", "dissipated_bond_damping", "lost_bond_breakage",
+    "dissipated_rolling_friction", "dissipated_bond_damping", "lost_bond_breakage", "carried_out_of_domain",
     "work_by_walls", "body_kinetic", "body_potential", "drive_work", "total", "residual",
 )
 # Terms of the machine bodies and the sums that contain them: in a Charpy cut the flywheel's
@@ -188,6 +188,15 @@ class Frame:
         return self._read("/frames/particle_angular_velocity", "particle states")
 
     @property
+    def active(self):
+        """(N,) True for a particle in the run, False once taken out of the domain (it rests where
+        it left). All True for a result written before the domain existed."""
+        if "/frames/particle_active" not in self._result.file:
+            self._read("/frames/particle_position", "particle states")  # no particle states at all
+            return np.ones(len(self._result.particles), dtype=bool)
+        return self._read("/frames/particle_active", "particle states").astype(bool)
+
+    @property
     def ids(self):
         """(N,) stable particle ids."""
         return self._result.particles["id"].to_numpy()
@@ -216,7 +225,7 @@ class Frame:
 
     @property
     def bond_break_mode(self):
-        """(B,) 0 intact, 1 tension, 2 compression, 3 shear."""
+        """(B,) 0 intact, 1 tension, 2 compression, 3 shear, 4 removed with its particle (the domain)."""
         return self._read("/frames/bond_break_mode", "bond states")
 
     def body_vertices(self, name):

@@ -138,6 +138,9 @@ def test_frame_arrays(cut):
     assert np.all(np.isnan(last.bond_break_time[~broken]))
     assert np.all((last.bond_break_time[broken] > 0) & (last.bond_break_time[broken] <= last.time))
     assert np.all(np.isin(last.bond_break_mode[broken], [1, 2, 3]))
+    # The domain took nobody out of the default cut: the flags and the summary's count agree.
+    assert last.active.shape == (n,)
+    assert np.sum(~last.active) == cut.summary["particles_removed"] == 0
     # The stalk at rest at t = 0: D 24.8 mm and L 120.63 mm about the z axis, centred at
     # z = -45.3 mm (scenarios/charpy_cutting.yaml, maize_internode.yaml), the spheres inside.
     p, r = first.sphere_position, cut.spheres["radius_m"].to_numpy()

@@ -129,7 +129,7 @@ TEST(ScenarioYaml, UnknownKeyWithNearestKnownKey) {
   EXPECT_EQ(problemsOf(edited("loading_speedup: 100", "loading_speedup: 100\n  threads: 4")),
             std::vector<std::string>{"test.yaml:30: solver.threads: unknown key (known keys: time_step, auto_fraction, "
                                      "duration, stop, gravity, skin, expected_impact_speed, loading_speedup, large_overlap, "
-                                     "min_clearance)"});
+                                     "min_clearance, max_removed_fraction, domain)"});
 }
 
 TEST(ScenarioYaml, WrongType) {
