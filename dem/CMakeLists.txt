@@ -7,6 +7,7 @@ add_library(agridem_dem
   contacts.cpp
   walls.cpp
   clump_integrator.cpp
+  world_checkpoint.cpp
 )
 add_library(agridem::dem ALIAS agridem_dem)
 target_include_directories(agridem_dem PUBLIC ${PROJECT_SOURCE_DIR})
