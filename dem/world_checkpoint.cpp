@@ -37,8 +37,9 @@ class Writer {
  public:
   static constexpr bool kRestoring = false;
   void raw(const void* data, size_t size) {
-    const auto* b = static_cast<const uint8_t*>(data);
-    bytes.insert(bytes.end(), b, b + size);
+    const std::size_t at = bytes.size();
+    bytes.resize(at + size);
+    std::memcpy(bytes.data() + at, data, size);
   }
   /// Writes a container's length; returns it.
   size_t length(size_t n, const char* /*what*/) {

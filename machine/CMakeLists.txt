@@ -6,6 +6,7 @@ add_library(agridem_machine
   mass_properties.cpp
   kinematic_motion.cpp
   machine.cpp
+  machine_checkpoint.cpp
 )
 add_library(agridem::machine ALIAS agridem_machine)
 

@@ -2,6 +2,7 @@
 // the btVector3 <-> Eigen conversions live only in this file.
 #include "machine/machine.h"
 
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <utility>
@@ -11,6 +12,7 @@
 #include <btBulletDynamicsCommon.h>
 
 #include "machine/kinematic_motion.h"
+#include "machine/machine_state.h"
 #include "machine/mesh_internal.h"
 
 namespace machine {
@@ -541,6 +543,105 @@ double pendulumReleaseAngle(double inertiaAboutPivot, double mass, double pivotT
                        detail::numberText(1.0 - cosAlpha) + ": cannot exceed 2 (release above the top)");
   }
   return std::acos(cosAlpha);
+}
+
+
+// ---- checkpoint: the evolving state out and in (encoded by machine/machine_checkpoint.cpp) ----
+//
+// Bullet's state between two steps is the bodies' transforms and velocities (and their
+// interpolation copies) and the forces accumulated for the next step: its solver starts every
+// joint row from a zero impulse (no warm start for joints), and the parts never collide (no
+// contact manifolds).
+
+namespace {
+
+std::array<double, 12> transformNumbers(const btTransform& t) {
+  std::array<double, 12> n{};
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) n[static_cast<std::size_t>(3 * r + c)] = t.getBasis()[r][c];
+  for (int k = 0; k < 3; ++k) n[static_cast<std::size_t>(9 + k)] = t.getOrigin()[k];
+  return n;
+}
+
+btTransform transformFromNumbers(const std::array<double, 12>& n) {
+  btTransform t;
+  t.getBasis().setValue(n[0], n[1], n[2], n[3], n[4], n[5], n[6], n[7], n[8]);
+  t.setOrigin(btVector3(n[9], n[10], n[11]));
+  return t;
+}
+
+}  // namespace
+
+detail::MachineState Machine::captureState() const {
+  const Impl& m = *m_impl;
+  detail::MachineState state;
+  state.time = m.time;
+  state.stepCount = m.stepCount;
+  state.badStepCount = m.badStepCount;
+  for (const auto& body : m.bodies) {
+    const BodyRecord& b = *body;
+    detail::BodyState s;
+    s.name = b.def.name;
+    s.motion = static_cast<uint8_t>(b.def.motion);
+    s.bodyPose = b.bodyPose;
+    s.vectors = {b.linearVelocity, b.angularVelocity, b.pendingForce, b.pendingTorque, b.lastForce, b.lastTorque};
+    s.numbers = {b.driveAngle, b.driveWork, b.drivePower, b.hingeAngle, b.hingeOmega};
+    const btRigidBody& r = *b.rigid;
+    s.worldTransform = transformNumbers(r.getWorldTransform());
+    s.interpolationTransform = transformNumbers(r.getInterpolationWorldTransform());
+    const btVector3* bullet[] = {&r.getLinearVelocity(), &r.getAngularVelocity(), &r.getInterpolationLinearVelocity(),
+                                 &r.getInterpolationAngularVelocity(), &r.getTotalForce(), &r.getTotalTorque()};
+    for (std::size_t k = 0; k < s.bulletVectors.size(); ++k) s.bulletVectors[k] = toEigen(*bullet[k]);
+    state.bodies.push_back(std::move(s));
+  }
+  return state;
+}
+
+void Machine::applyState(const detail::MachineState& state) {
+  Impl& m = *m_impl;
+  // Checked whole before anything changes.
+  if (state.bodies.size() != m.bodies.size())
+    throw MachineError("machine checkpoint of another machine: bodies: " + std::to_string(state.bodies.size()) +
+                       " in the checkpoint, " + std::to_string(m.bodies.size()) + " in this machine");
+  for (std::size_t i = 0; i < m.bodies.size(); ++i) {
+    const BodyRecord& b = *m.bodies[i];
+    const detail::BodyState& s = state.bodies[i];
+    if (s.name != b.def.name || s.motion != static_cast<uint8_t>(b.def.motion))
+      throw MachineError("machine checkpoint of another machine: body " + std::to_string(i) + " is \"" + s.name +
+                         "\" (motion type " + std::to_string(s.motion) + ") in the checkpoint, \"" + b.def.name +
+                         "\" (motion type " + std::to_string(static_cast<int>(b.def.motion)) + ") in this machine");
+  }
+  m.time = state.time;
+  m.stepCount = state.stepCount;
+  m.badStepCount = state.badStepCount;
+  for (std::size_t i = 0; i < m.bodies.size(); ++i) {
+    BodyRecord& b = *m.bodies[i];
+    const detail::BodyState& s = state.bodies[i];
+    b.bodyPose = s.bodyPose;
+    b.linearVelocity = s.vectors[0];
+    b.angularVelocity = s.vectors[1];
+    b.pendingForce = s.vectors[2];
+    b.pendingTorque = s.vectors[3];
+    b.lastForce = s.vectors[4];
+    b.lastTorque = s.vectors[5];
+    b.driveAngle = s.numbers[0];
+    b.driveWork = s.numbers[1];
+    b.drivePower = s.numbers[2];
+    b.hingeAngle = s.numbers[3];
+    b.hingeOmega = s.numbers[4];
+    btRigidBody& r = *b.rigid;
+    r.setWorldTransform(transformFromNumbers(s.worldTransform));
+    r.setInterpolationWorldTransform(transformFromNumbers(s.interpolationTransform));
+    r.setLinearVelocity(toBt(s.bulletVectors[0]));
+    r.setAngularVelocity(toBt(s.bulletVectors[1]));
+    r.setInterpolationLinearVelocity(toBt(s.bulletVectors[2]));
+    r.setInterpolationAngularVelocity(toBt(s.bulletVectors[3]));
+    // The world inertia follows the orientation, as after Bullet's own transform update.
+    r.updateInertiaTensor();
+    r.clearForces();
+    r.applyCentralForce(toBt(s.bulletVectors[4]));
+    r.applyTorque(toBt(s.bulletVectors[5]));
+  }
 }
 
 }  // namespace machine

@@ -13,7 +13,9 @@
 // mass: their body frame is the part frame.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,10 @@
 #include "machine/types.h"
 
 namespace machine {
+
+namespace detail {
+struct MachineState;  // machine/machine_state.h (internal)
+}
 
 /// The multibody world. Owns every body; not copyable, movable.
 class Machine {
@@ -129,7 +135,22 @@ class Machine {
   /// Gravity (unit: m/s^2, world frame).
   Eigen::Vector3d gravity() const;
 
+  /// Checkpoint (docs/machine.md, "Checkpoint"): the evolving state of every body (our record
+  /// and Bullet's: transforms, velocities, wrenches applied for the coming step, drive and
+  /// hinge figures) and the machine's time and step counts, as a byte blob.
+  std::vector<uint8_t> saveState() const;
+  /// Puts a saveState blob into this Machine, which must have the saved one's bodies (same
+  /// count, names and motion types; built from the same definitions): it then steps on
+  /// bit-identically. Throws MachineError and leaves the Machine as it was if the blob is not
+  /// one, is corrupted, or does not fit.
+  void restoreState(std::span<const uint8_t> blob);
+
  private:
+  // The state as numbers, for saveState / restoreState (machine/machine.cpp); applyState
+  // checks the bodies and throws MachineError before it changes anything.
+  detail::MachineState captureState() const;
+  void applyState(const detail::MachineState& state);
+
   struct Impl;
   std::unique_ptr<Impl> m_impl;
 };

@@ -12,3 +12,6 @@ agridem_add_test(machine_pendulum_test
 agridem_add_test(machine_meshes_test
   SOURCES meshes_test.cpp
   LIBS agridem::machine)
+agridem_add_test(machine_checkpoint_test
+  SOURCES machine_checkpoint_test.cpp
+  LIBS agridem::machine)
