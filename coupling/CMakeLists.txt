@@ -5,6 +5,7 @@ add_library(agridem_coupling
   wall_binding.cpp
   energy_ledger.cpp
   simulation.cpp
+  simulation_checkpoint.cpp
 )
 add_library(agridem::coupling ALIAS agridem_coupling)
 target_include_directories(agridem_coupling PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

@@ -7,6 +7,8 @@
 #include <memory>
 #include <sstream>
 
+#include "coupling/simulation_binding_state.h"
+
 namespace coupling {
 
 namespace {
@@ -75,20 +77,6 @@ void validateSimulationDef(const SimulationDef& def) {
 }
 
 }  // namespace
-
-// Per binding: the step-averaged DEM wrenches of the last two machine steps (the prediction
-// needs both), the one applied to the machine for the last step.
-struct Simulation::BindingState {
-  BodyWrench last;      // average over the DEM steps of the last advance(), torque about lastCentre
-  BodyWrench previous;  // the same, one advance() earlier, torque about previousCentre
-  dem::Vec3 lastCentre = dem::Vec3::Zero();      // centre of mass at the end of the last advance() (m)
-  dem::Vec3 previousCentre = dem::Vec3::Zero();  // the same, one advance() earlier (m)
-  BodyWrench applied;   // handed to the machine in the last advance()
-  // Scratch of advance(), kept here so that a step allocates nothing.
-  RigidState start;     // body state at T
-  RigidState end;       // body state at T + H
-  BodyWrench sum;       // sum over this advance()'s DEM steps
-};
 
 // The definition is checked before the machine is built from it (comma operator in the
 // initializer: validateSimulationDef throws, or the machine gets def.machine).

@@ -137,6 +137,17 @@ class Simulation {
   /// The ledger at the start of the first advance() (or now, before it).
   EnergyLedger referenceLedger() const;
 
+  /// Checkpoint (docs/coupling.md, "Checkpoint"): the DEM world's and the machine's states
+  /// (dem/world_checkpoint.h, machine::Machine::saveState) and the coupling's own (each
+  /// binding's last two step-averaged wrenches and the one applied, the energy reference,
+  /// the advance count) as one byte blob. Saved between two advance() calls.
+  std::vector<uint8_t> saveState() const;
+  /// Puts a saveState blob into this Simulation, built from the same SimulationDef: it then
+  /// advances bit-identically to the one that was saved. Throws CouplingError (or the module's
+  /// dem::CheckpointError / machine::MachineError) and leaves the Simulation as it was if the
+  /// blob is not one, is corrupted, or does not fit.
+  void restoreState(std::span<const uint8_t> blob);
+
  private:
   struct BindingState;
   void takeReferenceIfNeeded();
