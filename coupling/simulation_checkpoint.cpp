@@ -33,6 +33,7 @@ class Writer {
   // Not inlined: GCC 12 at -O3 follows the first appends with their constant sizes and warns
   // (wrongly) of writes out of bounds.
   [[gnu::noinline]] void raw(const void* data, size_t size) {
+    if (size == 0) return;  // an empty source may be a null pointer, which memcpy must not get
     const size_t at = bytes.size();
     bytes.resize(at + size);
     std::memcpy(bytes.data() + at, data, size);
@@ -53,6 +54,7 @@ class Reader {
   explicit Reader(std::span<const uint8_t> bytes) : m_bytes(bytes) {}
   void raw(void* data, size_t size) {
     if (m_bytes.size() - m_at < size) throw CouplingError("coupling checkpoint: truncated (ends inside its data)");
+    if (size == 0) return;
     std::memcpy(data, m_bytes.data() + m_at, size);
     m_at += size;
   }

@@ -37,6 +37,7 @@ class Writer {
  public:
   static constexpr bool kRestoring = false;
   void raw(const void* data, size_t size) {
+    if (size == 0) return;  // an empty source may be a null pointer, which memcpy must not get
     const std::size_t at = bytes.size();
     bytes.resize(at + size);
     std::memcpy(bytes.data() + at, data, size);
@@ -56,6 +57,7 @@ class Reader {
   explicit Reader(std::span<const uint8_t> data) : m_data(data) {}
   void raw(void* data, size_t size) {
     if (m_data.size() - m_at < size) throw CheckpointError("dem checkpoint: truncated (ends inside its data)");
+    if (size == 0) return;
     std::memcpy(data, m_data.data() + m_at, size);
     m_at += size;
   }

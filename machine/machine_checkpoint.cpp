@@ -27,6 +27,7 @@ class Writer {
   // Not inlined: GCC 12 at -O3 follows the first few appends with their constant sizes and
   // warns (wrongly) of writes out of bounds.
   [[gnu::noinline]] void raw(const void* data, std::size_t size) {
+    if (size == 0) return;  // an empty source may be a null pointer, which memcpy must not get
     const std::size_t at = bytes.size();
     bytes.resize(at + size);
     std::memcpy(bytes.data() + at, data, size);
@@ -43,6 +44,7 @@ class Reader {
   explicit Reader(std::span<const uint8_t> bytes) : m_bytes(bytes) {}
   void raw(void* data, std::size_t size) {
     if (m_bytes.size() - m_at < size) throw MachineError("machine checkpoint: truncated (ends inside its data)");
+    if (size == 0) return;
     std::memcpy(data, m_bytes.data() + m_at, size);
     m_at += size;
   }

@@ -206,7 +206,8 @@ TEST(WorldCheckpoint, ParallelBondHistoryTravelsWithTheCheckpoint) {
   const int total = 200;
   const std::vector<int> restorePoints = {61, 130};
   expectInternodeCaseExercised(def, total, restorePoints);
-  expectResumedRunIdentical(def, total, restorePoints, 2);
+  // One thread: the threads' part is the Timoshenko case's (above); this one is about the history.
+  expectResumedRunIdentical(def, total, restorePoints, 1);
 }
 
 TEST(WorldCheckpoint, SettlingSpheresResumedAreBitIdentical) {
