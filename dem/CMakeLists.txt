@@ -8,6 +8,7 @@ add_library(agridem_dem
   walls.cpp
   clump_integrator.cpp
   domain.cpp
+  world_checkpoint.cpp
 )
 add_library(agridem::dem ALIAS agridem_dem)
 target_include_directories(agridem_dem PUBLIC ${PROJECT_SOURCE_DIR})

@@ -15,3 +15,6 @@ agridem_add_test(machine_meshes_test
 agridem_add_test(machine_mesh_assembly_test
   SOURCES mesh_assembly_test.cpp
   LIBS agridem::machine)
+agridem_add_test(machine_checkpoint_test
+  SOURCES machine_checkpoint_test.cpp
+  LIBS agridem::machine)
