@@ -57,4 +57,32 @@ inline WallDef tiledSquare(const std::string& name, int material, double size, i
   return w;
 }
 
+/// Spheres of radius 1 mm on an nx x ny x nz lattice (pitch 2.1 r across, 2.05 r up; with
+/// `jitter`, up to 0.25 r off it, so that some start overlapping), each thrown at up to 2 m/s in a
+/// pattern of its indices, in gravity, inside a domain box 0.2 r beyond the outermost centres:
+/// over a few hundred 2 us steps many leave the box (taken out) while the rest collide.
+inline WorldDef spheresThrownOutOfATightDomain(int nx, int ny, int nz, bool jitter) {
+  WorldDef def = singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.5, 0.02);
+  const double r = 1e-3;
+  addSphereTemplate(def, r);
+  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const double offset = jitter ? 0.05 * r * static_cast<double>((i * 7 + j * 13 + k * 17) % 11 - 5) : 0.0;
+        const Vec3 p(2.1 * r * i + offset, 2.1 * r * j, r + 2.05 * r * k + offset);
+        const Vec3 v(static_cast<double>((i * 3 + j * 5 + k * 7) % 5 - 2), static_cast<double>((i * 5 + k * 3) % 5 - 2),
+                     static_cast<double>((j * 7 + k) % 5 - 2));
+        def.particles.push_back(ParticleDef{0, p, Quat::Identity(), v, Vec3::Zero()});
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
+  def.gravity = Vec3(0.0, 0.0, -9.81);
+  def.timeStep = 2e-6;
+  def.domain.enabled = true;
+  def.domain.min = lo - Vec3::Constant(0.2 * r);
+  def.domain.max = hi + Vec3::Constant(0.2 * r);
+  return def;
+}
+
 }  // namespace dem::test

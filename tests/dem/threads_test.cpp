@@ -178,26 +178,7 @@ TEST(Threads, SpheresLeavingTheDomainAreBitIdenticalOnOneTwoAndThreeThreads) {
   // A jittered lattice (288 spheres) that starts with overlaps, each sphere thrown at up to 2 m/s, in a box
   // 0.2 r beyond the outermost centres: over the run many leave it (removed in the step's
   // chunked check) while the rest collide.
-  WorldDef def = test::singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.5, 0.02);
-  const double r = 1e-3;
-  test::addSphereTemplate(def, r);
-  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (int k = 0; k < 6; ++k)
-    for (int j = 0; j < 8; ++j)
-      for (int i = 0; i < 6; ++i) {
-        const double jitter = 0.05 * r * static_cast<double>((i * 7 + j * 13 + k * 17) % 11 - 5);
-        const Vec3 p(2.1 * r * i + jitter, 2.1 * r * j, r + 2.05 * r * k + jitter);
-        const Vec3 v(static_cast<double>((i * 3 + j * 5 + k * 7) % 5 - 2), static_cast<double>((i * 5 + k * 3) % 5 - 2),
-                     static_cast<double>((j * 7 + k) % 5 - 2));
-        def.particles.push_back(ParticleDef{0, p, Quat::Identity(), v, Vec3::Zero()});
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
-  def.gravity = Vec3(0.0, 0.0, -9.81);
-  def.timeStep = 2e-6;
-  def.domain.enabled = true;
-  def.domain.min = lo - Vec3::Constant(0.2 * r);
-  def.domain.max = hi + Vec3::Constant(0.2 * r);
+  const WorldDef def = test::spheresThrownOutOfATightDomain(6, 8, 6, true);
   std::vector<std::unique_ptr<World>> worlds;
   for (const int threads : {1, 2, 3}) {
     worlds.push_back(std::make_unique<World>(def));

@@ -233,25 +233,7 @@ TEST(WorldCheckpoint, ParticlesLeavingTheDomainAcrossTheRestoreAreBitIdentical) 
   // Spheres thrown out of a tight domain box (as in threads_test.cpp): some leave before the
   // restore point, some after; the active flags, the removal history and the carried-out energy
   // travel with the checkpoint.
-  WorldDef def = test::singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.5, 0.02);
-  const double r = 1e-3;
-  test::addSphereTemplate(def, r);
-  Vec3 lo = Vec3::Constant(1e300), hi = Vec3::Constant(-1e300);
-  for (int k = 0; k < 4; ++k)
-    for (int j = 0; j < 6; ++j)
-      for (int i = 0; i < 6; ++i) {
-        const Vec3 p(2.1 * r * i, 2.1 * r * j, r + 2.05 * r * k);
-        const Vec3 v(static_cast<double>((i * 3 + j * 5 + k * 7) % 5 - 2), static_cast<double>((i * 5 + k * 3) % 5 - 2),
-                     static_cast<double>((j * 7 + k) % 5 - 2));
-        def.particles.push_back(ParticleDef{0, p, Quat::Identity(), v, Vec3::Zero()});
-        lo = lo.cwiseMin(p);
-        hi = hi.cwiseMax(p);
-      }
-  def.gravity = Vec3(0.0, 0.0, -9.81);
-  def.timeStep = 2e-6;
-  def.domain.enabled = true;
-  def.domain.min = lo - Vec3::Constant(0.2 * r);
-  def.domain.max = hi + Vec3::Constant(0.2 * r);
+  const WorldDef def = test::spheresThrownOutOfATightDomain(6, 6, 4, false);
   const int total = 200, restorePoint = 80;
   auto probe = makeWorld(def, 1);
   advance(*probe, def, restorePoint);
