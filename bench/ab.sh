@@ -42,6 +42,8 @@ esac
 REPO=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 PEERS_DIR=${PEERS_DIR:-}
 BUILD_DIR=${BUILD_DIR:-$REPO/build-bench}
+# The runs start in the scratch folder: a relative BUILD_DIR is taken from where the script was called.
+BUILD_DIR=$(realpath -m "$BUILD_DIR")
 STEPS=${STEPS:-$DEFAULT_STEPS}
 REPEATS=${REPEATS:-7}
 JOBS=${JOBS:-2}
