@@ -20,20 +20,10 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+using agridem_test::readText;
+using agridem_test::writeFile;
 using agridem_test::ScratchDir;
 const std::string kSource = AGRIDEM_SOURCE_DIR;
-
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream out(p);
-  out << text;
-}
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 /// Nine balls resting on a plate, and the last one thrown up at 3 m/s; `solver` is the
 /// solver map's extra lines.

@@ -21,15 +21,9 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+using agridem_test::readText;
 
 using ScratchDir = agridem_test::ScratchDir;
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 ResultLayout smallLayout() {
   ResultLayout l;

@@ -33,6 +33,8 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+using agridem_test::readText;
+using agridem_test::writeFile;
 const std::string kCli = AGRIDEM_CLI;
 const std::string kSource = AGRIDEM_SOURCE_DIR;
 const std::string kSettle = kSource + "/scenarios/demo_settle.yaml";
@@ -57,18 +59,6 @@ Result runCli(const std::string& args, const fs::path& cwd = fs::current_path())
 }
 
 using ScratchDir = agridem_test::ScratchDir;
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream out(p);
-  out << text;
-}
 
 // The "status" value of a summary.json.
 std::string summaryStatus(const fs::path& dir) {

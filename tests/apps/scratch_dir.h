@@ -1,15 +1,31 @@
-// A scratch folder for one test process of the apps tests.
+// A scratch folder for one test process of the apps tests, and the files they read and write.
 #pragma once
 
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <system_error>
 
 #include <gtest/gtest.h>
 
 namespace agridem_test {
+
+/// The whole text of a file ("" when it cannot be read: the test's own checks then fail).
+inline std::string readText(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Writes `text` as the whole of file `p`.
+inline void writeFile(const std::filesystem::path& p, const std::string& text) {
+  std::ofstream out(p);
+  out << text;
+}
 
 /// A folder of this test process alone (other builds' tests share the temporary folder, and
 /// a result folder holds a lock), emptied at the start and removed at the end.

@@ -18,19 +18,13 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+using agridem_test::readText;
 const std::string kSource = AGRIDEM_SOURCE_DIR;
 const std::string kDemo = kSource + "/scenarios/demo_settle.yaml";
 
 using agridem_test::ScratchDir;
 
 agridem_test::CliResult runCli(const std::string& args) { return agridem_test::runProgram(AGRIDEM_CLI, args); }
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The overrides of the given --set texts, as agridem builds them.
 LoadOptions withSets(const std::vector<std::string>& texts) {

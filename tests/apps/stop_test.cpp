@@ -27,22 +27,12 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+using agridem_test::readText;
+using agridem_test::writeFile;
 using Clock = std::chrono::steady_clock;
 const std::string kCli = AGRIDEM_CLI;
 const std::string kSource = AGRIDEM_SOURCE_DIR;
 const std::string kSettle = kSource + "/scenarios/demo_settle.yaml";
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void writeFile(const fs::path& p, const std::string& text) {
-  std::ofstream out(p);
-  out << text;
-}
 
 std::string summaryStatus(const fs::path& dir) {
   const std::string json = readText(dir / "summary.json");

@@ -24,17 +24,11 @@ namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+using agridem_test::readText;
 const std::string kSource = AGRIDEM_SOURCE_DIR;
 constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr int64_t kPoisonStep = 25;
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // Two bonded spheres that start touching the demo's steel tray (a DEM wall; the set-up check
 // refuses a start inside a part) and settle on it under gravity; the contact dissipates, so the
