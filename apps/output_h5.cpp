@@ -111,6 +111,29 @@ class Extendible {
     if (rowSize() > 0) m_set.write(data, *m_type, mem, file);
     m_rows += rows;
   }
+  // An existing dataset of a result file re-opened for appending (agridem resume), cut to its
+  // first `keepRows` rows: rows a killed run wrote after its checkpoint are dropped. Throws
+  // OutputError naming `path` and the dataset when it holds fewer rows than that.
+  Extendible(const H5::Group& group, const std::string& name, const H5::PredType& type, hsize_t keepRows,
+             const std::string& path)
+      : m_type(&type) {
+    if (!group.nameExists(name))
+      throw OutputError(path + ": " + name + ": missing: not the result file the checkpoint was taken with");
+    m_set = group.openDataSet(name);
+    H5::DataSpace space = m_set.getSpace();
+    std::vector<hsize_t> dims(static_cast<size_t>(space.getSimpleExtentNdims()));
+    space.getSimpleExtentDims(dims.data());
+    if (dims.empty() || dims[0] < keepRows)
+      throw OutputError(path + ": " + name + ": holds " + std::to_string(dims.empty() ? 0 : dims[0]) + " rows, the checkpoint " +
+                        std::to_string(keepRows) + ": not the result file the checkpoint was taken with");
+    m_rowShape.assign(dims.begin() + 1, dims.end());
+    if (dims[0] > keepRows) {
+      dims[0] = keepRows;
+      if (H5Dset_extent(m_set.getId(), dims.data()) < 0)  // unlike H5Dextend, it shrinks
+        throw OutputError(path + ": " + name + ": cannot cut it to the checkpoint's " + std::to_string(keepRows) + " rows");
+    }
+    m_rows = keepRows;
+  }
   hsize_t rows() const { return m_rows; }
   // Values per row (product of rowShape).
   size_t rowSize() const {
@@ -367,6 +390,78 @@ ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, 
   }
   unregisterTemporaryFile(tmp);
   m.profile = WriterProfile{};  // the profile is of the appends, not of the set-up
+}
+
+ResultWriter::ResultWriter(const std::string& path, const ResultLayout& layout, const ResultAppendPoint& at,
+                           bool writeParticles, bool writeBonds, double flushInterval)
+    : m_impl(std::make_unique<Impl>()) {
+  Impl& m = *m_impl;
+  m.path = path;
+  m.flushInterval = flushInterval;
+  m.particles = writeParticles;
+  m.bonds = writeBonds;
+  if (at.seriesRows < 0 || at.frames < 0)
+    throw OutputError(path + ": negative rows or frames to append at");
+  const hsize_t rows = static_cast<hsize_t>(at.seriesRows), frames = static_cast<hsize_t>(at.frames);
+  try {
+    guarded(path, "cannot re-open the result file for appending", [&] {
+      quietHdf5Errors();
+      m.file = H5::H5File(path, H5F_ACC_RDWR);
+      const auto& D = H5::PredType::NATIVE_DOUBLE;
+      // The time series, body by body in the layout's order (the order of SeriesRow's vectors).
+      H5::Group series = m.file.openGroup("/series");
+      m.time = Column<double>(Extendible(series, "time", D, rows, path));
+      m.steps = Column<int64_t>(Extendible(series, "steps", H5::PredType::NATIVE_INT64, rows, path));
+      m.bondsBroken = Column<int64_t>(Extendible(series, "bonds_broken", H5::PredType::NATIVE_INT64, rows, path));
+      H5::Group en = series.openGroup("energy");
+      for (const std::string& term : layout.energyTerms) m.energy.push_back(Column<double>(Extendible(en, term, D, rows, path)));
+      m.residual = Column<double>(Extendible(en, "residual", D, rows, path));
+      H5::Group sbodies = series.openGroup("bodies");
+      m.bodyCount = layout.bodies.size();
+      for (const BodyLayout& b : layout.bodies) {
+        H5::Group g = sbodies.openGroup(b.name);
+        using C = Column<double>;
+        m.bodies.push_back({C(Extendible(g, "position", D, rows, path)), C(Extendible(g, "orientation", D, rows, path)),
+                            C(Extendible(g, "velocity", D, rows, path)), C(Extendible(g, "angular_velocity", D, rows, path)),
+                            C(Extendible(g, "force", D, rows, path)), C(Extendible(g, "torque", D, rows, path)),
+                            C(Extendible(g, "drive_displacement", D, rows, path))});
+        m.vertexCounts.push_back(b.vertices.size());
+      }
+      // The frames.
+      m.particleCount = layout.particleId.size();
+      m.sphereCount = layout.sphereRadius.size();
+      m.bondCount = layout.bondEnds.size();
+      H5::Group fr = m.file.openGroup("/frames");
+      m.frameTime = Extendible(fr, "time", D, frames, path);
+      if (m.particles) {
+        m.pPos = Extendible(fr, "particle_position", D, frames, path);
+        m.pOri = Extendible(fr, "particle_orientation", D, frames, path);
+        m.pVel = Extendible(fr, "particle_velocity", D, frames, path);
+        m.pAng = Extendible(fr, "particle_angular_velocity", D, frames, path);
+        m.pActive = Extendible(fr, "particle_active", H5::PredType::NATIVE_UINT8, frames, path);
+        m.sPos = Extendible(fr, "sphere_position", D, frames, path);
+      }
+      if (m.bonds) {
+        m.bIntact = Extendible(fr, "bond_intact", H5::PredType::NATIVE_UINT8, frames, path);
+        m.bTime = Extendible(fr, "bond_break_time", D, frames, path);
+        m.bMode = Extendible(fr, "bond_break_mode", H5::PredType::NATIVE_INT8, frames, path);
+      }
+      H5::Group fb = fr.openGroup("bodies");
+      for (const BodyLayout& b : layout.bodies) m.bodyVertices.push_back(Extendible(fb, b.name, D, frames, path));
+      m.rows = at.seriesRows;
+      m.frames = at.frames;
+      H5::Group root = m.file.openGroup("/");
+      setStringAttr(root, "status", "running");
+      m.flush();
+    });
+  } catch (...) {
+    try {
+      m.file.close();
+    } catch (const H5::Exception&) {
+    }
+    throw;
+  }
+  m.profile = WriterProfile{};
 }
 
 ResultWriter::~ResultWriter() {

@@ -107,6 +107,12 @@ struct WriterProfile {
   int64_t flushes = 0;   ///< flushes (the one at creation not counted)
 };
 
+/// Where a re-opened result file goes on (agridem resume): the rows and frames it keeps.
+struct ResultAppendPoint {
+  int64_t seriesRows = 0;
+  int64_t frames = 0;
+};
+
 /// The result file. Not copyable.
 class ResultWriter {
  public:
@@ -116,6 +122,13 @@ class ResultWriter {
   /// Throws OutputError (then no temporary file is left).
   ResultWriter(const std::string& path, const ResultLayout& layout, bool writeParticles, bool writeBonds,
                double flushInterval = kDefaultFlushInterval, const std::function<void()>& beforePublish = {});
+  /// Re-opens the result file at `path` for appending (agridem resume): every time-series
+  /// dataset cut to `at.seriesRows` rows and every frame dataset to `at.frames` (what a killed
+  /// run wrote after its checkpoint is dropped), status `running`, flushed. `layout`: the run's
+  /// (body and energy-term names, in row order; the counts). Throws OutputError when the file
+  /// lacks a dataset of the layout or holds fewer rows or frames than asked.
+  ResultWriter(const std::string& path, const ResultLayout& layout, const ResultAppendPoint& at, bool writeParticles,
+               bool writeBonds, double flushInterval);
   /// Writes the rows still in memory and flushes; errors are swallowed here (call setStatus
   /// or flush first to see them).
   ~ResultWriter();
