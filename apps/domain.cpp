@@ -138,6 +138,18 @@ void markRemovedInFrame(const dem::World& world, FrameData& frame) {
 DomainWatch::DomainWatch(const ScenarioDef& def, const dem::World& world, const dem::DomainBox& box)
     : m_world(world), m_box(box), m_maxFraction(def.solver.maxRemovedFraction) {}
 
+DomainWatch::Tally DomainWatch::tally() const {
+  Tally t;
+  t.seen = m_seen;
+  for (int f = 0; f < 6; ++f) t.faceCount[f] = m_faceCount[f];
+  return t;
+}
+
+void DomainWatch::restoreTally(const Tally& t) {
+  m_seen = t.seen;
+  for (int f = 0; f < 6; ++f) m_faceCount[f] = t.faceCount[f];
+}
+
 bool DomainWatch::update(std::ostream& log, bool progressOnTerminal) {
   const auto history = m_world.particleRemovalHistory();
   const int total = static_cast<int>(history.size());

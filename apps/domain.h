@@ -54,6 +54,14 @@ class DomainWatch {
   /// Why the run stopped: how many left, of how many, where and through which faces, what to
   /// check. Empty while it goes on.
   const std::string& stopMessage() const { return m_stop; }
+  /// What the watch has counted (removals seen, per face: x min, x max, y min, y max, z min,
+  /// z max), for the checkpoint (apps/run_checkpoint.h) and its restore.
+  struct Tally {
+    int seen = 0;
+    int faceCount[6] = {};
+  };
+  Tally tally() const;
+  void restoreTally(const Tally& t);
   /// The log's closing line ("particles removed: ..."); empty when none left.
   std::string closingLine() const;
 

@@ -185,6 +185,7 @@ class SetupChecker {
         ok = false;
       } else {
         const double wall = steps * std::max(1, m_world.particleCount()) * kSecondsPerParticleStep;
+        m_out.wallTimeEstimate = wall;
         s << "estimate: " << std::llround(steps) << " DEM steps (" << timeText(m_end) << " / "
           << timeText(dt) << "), about " << (wall < 60.0 ? num(wall, 2) + " s" : formatDuration(wall)) << " of wall time on one thread ("
           << num(kSecondsPerParticleStep * 1e6, 2) << " us per particle-step; an estimate, docs/cli.md)";

@@ -64,6 +64,7 @@ struct SetupFindings {
   std::vector<std::string> errors;    ///< the run cannot work: refused (each located where a key is at fault)
   std::vector<std::string> warnings;  ///< probably meant otherwise
   std::vector<std::string> notes;     ///< what was measured (clearances, impact, estimate)
+  std::optional<double> wallTimeEstimate;  ///< of the whole run on one thread (unit: s), as the note says
   std::vector<PartClearance> clearances;  ///< every moving part against every other part
   std::optional<double> impactTime;   ///< when the test part first touches the specimen (unit: s)
   std::vector<SetupPartGeometry> parts;
