@@ -26,6 +26,8 @@ add_library(agridem_io
   run_measure.cpp
   run_loop.cpp
   run_finish.cpp
+  run_checkpoint.cpp
+  resume.cpp
   progress.cpp
   stop_signal.cpp
   mesh_distance.cpp
@@ -48,6 +50,8 @@ target_link_libraries(agridem_io
 target_include_directories(agridem_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(agridem_io PRIVATE ${HDF5_DEFINITIONS})
 agridem_set_warnings(agridem_io)
+# The version a checkpoint names (apps/run_checkpoint.h).
+set_source_files_properties(run_checkpoint.cpp PROPERTIES COMPILE_DEFINITIONS "AGRIDEM_VERSION=\"${PROJECT_VERSION}\"")
 # agridem preview runs the project's drawing tool from the source tree.
 set_source_files_properties(preview.cpp PROPERTIES
   COMPILE_DEFINITIONS "AGRIDEM_PREVIEW_TOOL=\"${PROJECT_SOURCE_DIR}/tools/preview.py\"")

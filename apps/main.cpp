@@ -1,6 +1,8 @@
 // agridem: the command-line program (docs/cli.md).
 //   agridem run SCENARIO [-o DIR [--overwrite]] [--threads N] [--speedup X | --real-rate] [--steps N]
 //               [--duration T] [--flush-interval S] [--profile] [-q] [--set key.path=value ...]
+//               [--checkpoint-interval T]
+//   agridem resume DIR [--threads N] [--steps N] [--flush-interval S] [--checkpoint-interval T] [--profile] [-q]
 //   agridem check SCENARIO [--set key.path=value ...]
 //   agridem preview SCENARIO -o setup.png
 //   agridem mesh FILE [--unit mm] [--density "7850 kg/m^3"]
@@ -28,6 +30,7 @@
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
 #include "apps/preview.h"
+#include "apps/resume.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
 #include "apps/set_option.h"
@@ -125,6 +128,22 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0.0, 1e6));
   run->add_flag("--profile", profile, "print the seconds of each stage of the step loop at the end");
 
+  // agridem resume DIR: the run of DIR goes on from its checkpoint (docs/cli.md, "resume").
+  std::string resumeDir, checkpointText;
+  CLI::App* resume = cli.add_subcommand("resume", "continue an interrupted or killed run from DIR/checkpoint.h5");
+  resume->add_option("dir", resumeDir, "the run's output folder")->required();
+  resume->add_option("--threads", threads, "threads of the DEM step (default: the run's)")->check(CLI::Range(1, 256));
+  resume->add_option("--steps", maxSteps, "stop after this many more steps")->check(CLI::PositiveNumber);
+  auto* resumeFlushOpt = resume->add_option("--flush-interval", flushInterval,
+                                            "seconds of wall-clock time between flushes (default: the run's)")
+                             ->check(CLI::Range(0.0, 1e6));
+  resume->add_flag("-q,--quiet", quiet, "no progress output");
+  resume->add_flag("--profile", profile, "print the seconds of each stage of the step loop at the end");
+  for (CLI::App* command : {run, resume})
+    command->add_option("--checkpoint-interval", checkpointText,
+                        "wall-clock time between checkpoints (\"30 s\", \"5 min\"; 0 or off: none; default: 5 min "
+                        "for runs estimated longer)");
+
   CLI::App* check = cli.add_subcommand("check", "validate a scenario without running it");
   check->add_option("scenario", scenarioPath, "scenario file (YAML)")->required();
   for (CLI::App* command : {run, check})
@@ -214,6 +233,51 @@ int main(int argc, char** argv) {
       std::cout << app::describeResultFile(resultPath);
       return app::kExitOk;
     }
+    std::optional<double> checkpointInterval;
+    if (!checkpointText.empty()) {
+      std::string error;
+      checkpointInterval = app::parseCheckpointInterval(checkpointText, error);
+      if (!checkpointInterval) {
+        std::cerr << "agridem " << (*run ? "run" : "resume") << ": --checkpoint-interval \"" << checkpointText
+                  << "\": " << error << "\n";
+        return app::kExitUsage;
+      }
+    }
+    // The end of a run or a resume: its message, its folder, its exit code.
+    auto reportRun = [](const app::RunReport& r) {
+      std::cerr << r.message << "\n";
+      if (!r.outputDir.empty()) std::cerr << "output: " << r.outputDir << "\n";
+      if (r.exitCode == app::kExitOutput) {
+        // After a failed write (a full disk) HDF5 1.10 cannot close the file, and its own
+        // clean-up at exit then crashes on it: everything is written or reported, so leave
+        // without the library's exit handlers.
+        std::cout.flush();
+        std::cerr.flush();
+        _exit(r.exitCode);
+      }
+      return r.exitCode;
+    };
+    if (*resume) {
+      app::installStopSignals();
+      app::setStopEndsProgram(true);
+      app::RunOptions opt;
+      opt.threads = threads;
+      if (maxSteps) opt.maxSteps = *maxSteps;
+      opt.quiet = quiet;
+      opt.printProfile = profile;
+      opt.checkpointInterval = checkpointInterval;
+      opt.progressOnTerminal = isatty(STDERR_FILENO) != 0;
+      opt.stopRequested = &app::stopRequestFlag();
+      try {
+        const app::ResumeSetUp setUp = app::setUpResume(
+            resumeDir, opt, resumeFlushOpt->count() > 0 ? std::optional<double>(flushInterval) : std::nullopt);
+        for (const std::string& line : app::overrideLines(setUp.def.overrides)) std::cerr << line << "\n";
+        return reportRun(app::runScenario(setUp.def, setUp.options));
+      } catch (const app::ResumeRefused& e) {
+        std::cerr << "agridem resume: " << e.what() << "\n";
+        return e.exitCode();
+      }
+    }
     if (*run) {
       // Ctrl-C while the scenario is read and built ends at once (nothing written yet).
       app::installStopSignals();
@@ -221,6 +285,7 @@ int main(int argc, char** argv) {
       const app::ScenarioDef def = app::loadScenario(scenarioPath, load);
       for (const std::string& line : app::overrideLines(def.overrides)) std::cerr << line << "\n";
       app::RunOptions opt;
+      opt.checkpointInterval = checkpointInterval;
       opt.outputDir = outputDir;
       opt.overwrite = overwrite;
       opt.threads = threads;
@@ -233,18 +298,7 @@ int main(int argc, char** argv) {
       opt.printProfile = profile;
       opt.progressOnTerminal = isatty(STDERR_FILENO) != 0;
       opt.stopRequested = &app::stopRequestFlag();
-      const app::RunReport r = app::runScenario(def, opt);
-      std::cerr << r.message << "\n";
-      if (!r.outputDir.empty()) std::cerr << "output: " << r.outputDir << "\n";
-      if (r.exitCode == app::kExitOutput) {
-        // After a failed write (a full disk) HDF5 1.10 cannot close the file, and its own
-        // clean-up at exit then crashes on it: everything is written or reported, so leave
-        // without the library's exit handlers.
-        std::cout.flush();
-        std::cerr.flush();
-        _exit(r.exitCode);
-      }
-      return r.exitCode;
+      return reportRun(app::runScenario(def, opt));
     }
   } catch (const app::ScenarioError& e) {
     printProblems(e);

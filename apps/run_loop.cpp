@@ -34,6 +34,17 @@ double expectedEnd(const RunState& run) {
   return end;
 }
 
+// Whether a checkpoint is due now: where the run stops with steps left, or when its interval
+// of wall-clock time has passed since the end of the last one (or the loop's start).
+bool checkpointDue(const RunState& run, bool stopping, std::chrono::steady_clock::time_point wallStart) {
+  const CheckpointPlan& plan = run.checkpoints;
+  if (!plan.enabled) return false;
+  if (stopping) return true;
+  if (plan.interval <= 0.0) return false;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+  return wall - plan.lastWall >= plan.interval;
+}
+
 // The steps themselves; returns when the status says why they ended. Throws OutputError.
 void stepUntilTheEnd(RunState& run, ProgressReporter* progress, std::chrono::steady_clock::time_point wallStart) {
   coupling::Simulation& sim = *run.sim;
@@ -44,19 +55,34 @@ void stepUntilTheEnd(RunState& run, ProgressReporter* progress, std::chrono::ste
   const double outputInterval = def.output.interval;
   const double seriesInterval =
       std::min(def.output.seriesInterval > 0 ? def.output.seriesInterval : outputInterval / 10.0, outputInterval);
-  double nextFrame = outputInterval, nextSeries = seriesInterval;
-
-  // The state at t = 0, watched as every later one.
-  run.nonFinite = findNonFiniteBodyOrWall(mach, world);
-  writeOutput(run, true);
-  recordCurve(run);
-  if (run.nonFinite.empty()) run.nonFinite = findNonFiniteBond(world);
-  if (!run.nonFinite.empty()) {
-    endNonFinite(run, sim.time());
-    return;
+  // A resumed run has its output times, and its state at t = 0 written, from its checkpoint.
+  double& nextFrame = run.nextFrame;
+  double& nextSeries = run.nextSeries;
+  if (!run.resumed) {
+    nextFrame = outputInterval;
+    nextSeries = seriesInterval;
+    // The state at t = 0, watched as every later one.
+    run.nonFinite = findNonFiniteBodyOrWall(mach, world);
+    writeOutput(run, true);
+    recordCurve(run);
+    if (run.nonFinite.empty()) run.nonFinite = findNonFiniteBond(world);
+    if (!run.nonFinite.empty()) {
+      endNonFinite(run, sim.time());
+      return;
+    }
   }
   int64_t steps = 0;
   while (sim.time() < run.duration - 0.5 * dt) {
+    // Checkpoints between two steps, after the last one's rows and frames (apps/run_checkpoint.h):
+    // on the way, and where the run stops with something left to do (resume goes on from it).
+    const bool stopping = stopRequested(run) || (run.options.maxSteps && steps >= *run.options.maxSteps);
+    if (checkpointDue(run, stopping, wallStart)) {
+      writeCheckpoint(run);
+      // The interval runs from the end of the last one: a checkpoint slower than its interval
+      // (a busy disk's fsync) still leaves the steps their time.
+      run.checkpoints.lastWall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    }
     if (stopRequested(run)) {
       endInterrupted(run);
       return;

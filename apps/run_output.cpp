@@ -157,6 +157,14 @@ bool openOutput(RunState& run) {
   return true;
 }
 
+void reopenOutput(RunState& run, int64_t seriesRows, int64_t frames) {
+  run.h5Name = run.def.name + ".h5";
+  run.report.outputDir = run.folder.dir;
+  run.report.resultFile = (fs::path(run.folder.dir) / run.h5Name).string();
+  run.writer = std::make_unique<ResultWriter>(run.report.resultFile, resultLayout(run), ResultAppendPoint{seriesRows, frames},
+                                              run.def.output.particles, run.def.output.bonds, run.options.flushInterval);
+}
+
 void writeOutput(RunState& run, bool frame) {
   SeriesRow row;
   {

@@ -19,6 +19,7 @@
 #include "apps/output_files.h"
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
+#include "apps/run_checkpoint.h"
 #include "apps/run_profile.h"
 #include "apps/runner.h"
 #include "apps/scenario.h"
@@ -89,6 +90,11 @@ struct RunState {
   std::string h5Name;
   std::unique_ptr<ResultWriter> writer;
   std::vector<double> frameTimes;   ///< (unit: s) of the frames written
+  /// When the next time-series row and frame fall due (unit: s; apps/output_schedule.h).
+  double nextSeries = 0.0, nextFrame = 0.0;
+  /// Checkpoints (apps/run_checkpoint.h); `resumed`: the run goes on from one (agridem resume).
+  CheckpointPlan checkpoints;
+  bool resumed = false;
 
   Measurements measured;
   LoopTimers timers;
@@ -112,6 +118,10 @@ struct RunState {
 /// Opens the output folder and the result file with its fixed layout. On an output error the
 /// report says why (kExitOutput) and it returns false: nothing of the run is kept.
 bool openOutput(RunState& run);
+
+/// agridem resume: opens the result file of run.folder for appending, cut to `seriesRows` rows
+/// and `frames` frames (the checkpoint's). Throws OutputError.
+void reopenOutput(RunState& run, int64_t seriesRows, int64_t frames);
 
 /// Appends a time-series row of the state now (and a frame when `frame`). Throws OutputError.
 void writeOutput(RunState& run, bool frame);

@@ -6,6 +6,7 @@
 #include <iostream>
 #include <thread>
 
+#include "apps/resume.h"
 #include "apps/run_stages.h"
 #include "apps/stop_signal.h"
 #include "dem/dem.h"
@@ -53,12 +54,21 @@ RunReport runScenario(const ScenarioDef& def, const RunOptions& options) {
   // honour (status interrupted), no longer the signal handler's (apps/stop_signal.h).
   setStopEndsProgram(false);
   if (stopRequested(options)) return interruptedInSetUp();
-  if (!openOutput(run)) return run.report;
+  planCheckpoints(run, setup.wallTimeEstimate);  // apps/run_checkpoint.h
+  if (!options.resumeFrom.empty()) {
+    // agridem resume: the folder, the checkpoint's state, the result file cut to it (apps/resume.h).
+    if (!resumeOutput(run)) return run.report;
+  } else {
+    if (!openOutput(run)) return run.report;
+    // 3. The measurements.
+    startMeasuring(run);
+  }
 
-  // 3. The measurements, 4. the step loop, 5. the summary, the curve and the XDMF file.
-  startMeasuring(run);
+  // 4. The step loop, 5. the summary, the curve and the XDMF file; the checkpoint of a run
+  // with nothing left to do goes.
   runStepLoop(run);
   finishRun(run);
+  settleCheckpoint(run);
   return run.report;
 }
 

@@ -44,6 +44,13 @@ struct RunOptions {
   /// Wall-clock time between flushes of the result file (unit: s; 0: after every append).
   double flushInterval = kDefaultFlushInterval;
   bool printProfile = false;                  ///< the profile table (run_profile.h) at the end
+  /// Wall-clock time between checkpoints (unit: s; apps/run_checkpoint.h): empty, the default
+  /// (kDefaultCheckpointInterval when the set-up check's estimate is longer, else only where
+  /// the run is interrupted or reaches maxSteps); 0: no checkpoint at all.
+  std::optional<double> checkpointInterval;
+  /// agridem resume: the output folder whose checkpoint the run goes on from (outputDir is
+  /// ignored then); empty: a new run.
+  std::string resumeFrom;
   std::ostream* log = nullptr;                ///< progress and messages; nullptr: std::cerr
   /// Checked between the stages of the set-up and before every step: a run asked to stop ends
   /// with status `interrupted` (or, in its set-up, with nothing written).
