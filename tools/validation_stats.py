@@ -44,7 +44,9 @@ MODES = {1: "tension", 2: "compression", 3: "shear"}
 
 
 def h5_of(d):
-    return h5py.File(sorted(glob.glob(os.path.join(d, "*.h5")))[0], "r")
+    # The result, not the state for agridem resume (checkpoint.h5, docs/output.md).
+    names = sorted(f for f in glob.glob(os.path.join(d, "*.h5")) if os.path.basename(f) != "checkpoint.h5")
+    return h5py.File(names[0], "r")
 
 
 def curve_of(d):

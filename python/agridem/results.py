@@ -72,7 +72,9 @@ def _find_h5(path):
         if not path.endswith(".h5"):
             raise ResultError(f"{path}: not an agridem result: give the result folder or its .h5 file")
         return os.path.dirname(os.path.abspath(path)), path
-    names = sorted(n for n in os.listdir(path) if n.endswith(".h5") and os.path.isfile(os.path.join(path, n)))
+    # checkpoint.h5 is the run's state for `agridem resume` (docs/output.md), not its result.
+    names = sorted(n for n in os.listdir(path)
+                   if n.endswith(".h5") and n != "checkpoint.h5" and os.path.isfile(os.path.join(path, n)))
     if len(names) == 1:
         return path, os.path.join(path, names[0])
     if len(names) > 1:

@@ -28,6 +28,12 @@ agridem_add_test(apps_kill_test SOURCES kill_test.cpp LIBS agridem_io ${HDF5_CXX
 target_include_directories(apps_kill_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(apps_kill_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>" ${HDF5_DEFINITIONS})
 add_dependencies(apps_kill_test agridem)
+# agridem resume: runs stopped at --steps, by Ctrl-C and by SIGKILL, resumed, bit-identical to
+# the run never stopped; the folders it refuses (the Charpy cut over 1 ms: about 10 s in all).
+agridem_add_test(apps_resume_test SOURCES resume_test.cpp LIBS agridem_io ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+target_include_directories(apps_resume_test SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(apps_resume_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>" ${HDF5_DEFINITIONS})
+add_dependencies(apps_resume_test agridem)
 # Key-path overrides, study files, designs (fast, in-process).
 agridem_add_test(apps_study_test SOURCES study_test.cpp LIBS agridem_io)
 # agridem sweep and calibrate end to end on the Hertz impact study (about 10 s): --jobs 1,

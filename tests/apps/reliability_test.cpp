@@ -133,7 +133,9 @@ TEST(OutputFolder, AResultIsRefusedWithoutOverwriteAndReplacedWholeWithIt) {
   // Again into the same folder: refused, the folder named, nothing of the first touched.
   const Result again = runCli("run " + kSettle + " --steps 7 -q -o " + out.string());
   EXPECT_EQ(again.exitCode, kExitOutput) << again.output;
-  EXPECT_NE(again.output.find(out.string() + ": the output folder holds a result (demo_settle.h5"), std::string::npos)
+  // (checkpoint.h5 first: the run stopped at --steps keeps the state to resume it from.)
+  EXPECT_NE(again.output.find(out.string() + ": the output folder holds a result (checkpoint.h5, demo_settle.h5"),
+            std::string::npos)
       << again.output;
   EXPECT_NE(again.output.find("--overwrite"), std::string::npos) << again.output;
   EXPECT_EQ(readText(out / "summary.json"), firstSummary);
