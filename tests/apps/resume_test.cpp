@@ -249,6 +249,28 @@ TEST_F(Resume, AChangedScenarioIsRefusedNamingTheFile) {
   EXPECT_TRUE(fs::exists(b / "summary.json")) << "a refused resume leaves the folder as it was";
 }
 
+TEST_F(Resume, AChangedMeshIsRefusedNamingTheFile) {
+  // The gripper's mesh a copy in the scratch folder; its 80-byte STL header (a comment, which
+  // the import ignores) is changed after the run.
+  const fs::path mesh = dir("gripper.stl");
+  fs::copy_file(kSource + "/meshes/cutting_gripper.stl", mesh);
+  const fs::path scenario = dir("own_mesh.yaml");
+  writeFile(scenario, "name: " + kName + "\ninclude: " + kCharpy + "\nparts:\n  gripper: {mesh: " + mesh.string() + "}\n");
+  const fs::path b = dir("own_mesh");
+  agridem_test::CliResult r = agridem(runArgs(scenario.string(), b, {"--steps", "50"}));
+  ASSERT_EQ(r.exitCode, kExitOk) << r.output;
+  {
+    std::fstream f(mesh, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(0);
+    f.put('#');
+  }
+  r = agridem({"resume", b.string()});
+  EXPECT_EQ(r.exitCode, kExitInvalidInput) << r.output;
+  EXPECT_NE(r.output.find((b / kCheckpointFileName).string() + ": " + mesh.string() + ": changed since the checkpoint"),
+            std::string::npos)
+      << r.output;
+}
+
 TEST_F(Resume, ACorruptedCheckpointIsRefusedByItsChecksum) {
   const fs::path b = dir("corrupted");
   agridem_test::CliResult r = agridem(runArgs(kCharpy, b, {"--steps", "50"}));
