@@ -24,6 +24,7 @@
 #include "apps/output_h5.h"
 #include "apps/resume.h"
 #include "apps/run_checkpoint.h"
+#include "apps/run_stages.h"
 #include "apps/runner.h"
 #include "tests/apps/child_process.h"
 #include "tests/apps/cli_run.h"
@@ -317,6 +318,31 @@ TEST_F(Resume, ASecondResumeOfTheSameFolderFailsAtOnce) {
             std::string::npos)
       << r.output;
   EXPECT_EQ(first, kExitInterrupted) << readText(dir("twice.log"));
+}
+
+TEST(ResumeOptions, CheckpointsByDefaultEveryFiveMinutesOnlyForRunsEstimatedLonger) {
+  const ScenarioDef def;
+  RunOptions options;
+  std::ostringstream log;
+  RunState run(def, options, log);
+  planCheckpoints(run, 301.0);
+  EXPECT_TRUE(run.checkpoints.enabled);
+  EXPECT_EQ(run.checkpoints.interval, kDefaultCheckpointInterval);
+  EXPECT_EQ(kDefaultCheckpointInterval, 300.0);
+  // Shorter, or no estimate: only where the run stops with something left to do.
+  for (const std::optional<double> estimate : {std::optional<double>(299.0), std::optional<double>()}) {
+    planCheckpoints(run, estimate);
+    EXPECT_TRUE(run.checkpoints.enabled);
+    EXPECT_EQ(run.checkpoints.interval, 0.0);
+  }
+  // Asked for: that interval whatever the estimate; 0: none at all.
+  options.checkpointInterval = 30.0;
+  planCheckpoints(run, 10.0);
+  EXPECT_TRUE(run.checkpoints.enabled);
+  EXPECT_EQ(run.checkpoints.interval, 30.0);
+  options.checkpointInterval = 0.0;
+  planCheckpoints(run, 1000.0);
+  EXPECT_FALSE(run.checkpoints.enabled);
 }
 
 TEST(ResumeOptions, TheCheckpointIntervalTakesAWallTimeOrOff) {
