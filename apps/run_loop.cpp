@@ -75,19 +75,21 @@ void stepUntilTheEnd(RunState& run, ProgressReporter* progress, std::chrono::ste
   while (sim.time() < run.duration - 0.5 * dt) {
     // Checkpoints between two steps, after the last one's rows and frames (apps/run_checkpoint.h):
     // on the way, and where the run stops with something left to do (resume goes on from it).
-    const bool stopping = stopRequested(run) || (run.options.maxSteps && steps >= *run.options.maxSteps);
-    if (checkpointDue(run, stopping, wallStart)) {
+    // The stop request read once: a signal between two reads must not end the run unsaved.
+    const bool stopAsked = stopRequested(run);
+    const bool atStepLimit = run.options.maxSteps && steps >= *run.options.maxSteps;
+    if (checkpointDue(run, stopAsked || atStepLimit, wallStart)) {
       writeCheckpoint(run);
       // The interval runs from the end of the last one: a checkpoint slower than its interval
       // (a busy disk's fsync) still leaves the steps their time.
       run.checkpoints.lastWall =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
     }
-    if (stopRequested(run)) {
+    if (stopAsked) {
       endInterrupted(run);
       return;
     }
-    if (run.options.maxSteps && steps >= *run.options.maxSteps) {
+    if (atStepLimit) {
       endCompleted(run, "step limit");
       return;
     }
