@@ -17,11 +17,22 @@
 #include <cmath>
 #include <limits>
 
+#include "dem/parallel.h"
 #include "dem/world_state.h"
 
 namespace dem {
 
 namespace {
+
+/// The builds on the threads (stageThreads' items, dem/world_state.h): rows of the pair list in
+/// chunks of kRowChunkSpheres spheres, a row search about 20 items (some 2000 instructions in
+/// the Charpy cut: 27 cells); triangles of the wall list in chunks of kWallChunkTriangles, a
+/// triangle's search about 4 items. Each chunk fills a list of its own; the lists are joined
+/// in chunk order, so the lists are the same as one thread's whatever the thread count.
+constexpr int kRowChunkSpheres = 128;
+constexpr int kRowSearchItems = 20;
+constexpr int kWallChunkTriangles = 32;
+constexpr int kTriangleSearchItems = 4;
 
 /// Fraction of the spheres left out at each end of each axis when the robust extent of the
 /// bulk is taken (1 %), and the margin added to that extent on each side, as a fraction of
@@ -247,39 +258,63 @@ void buildPairList(WorldState& s) {
     s.scratchWidePairs.clear();
   }
   const std::vector<uint64_t>& widePairs = s.scratchWidePairs;
-  size_t wideCursor = 0;
   const double skin = s.def.skin;
   std::vector<int> newStart(sphereCount + 1, 0);
-  std::vector<int>& newOther = s.scratchOther;
-  newOther.clear();
-  for (int i = 0; i < sphereCount; ++i) {
-    const size_t segmentBegin = newOther.size();
-    if (!s.sphereWide[i] && s.sphereActive[i]) {
-      const Vec3& pi = s.spherePos[i];
-      const double ri = s.radius[i];
-      const int oi = s.owner[i];
-      const auto c = cellCoords(s, pi);
-      for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, s.gridDims[2] - 1); ++z) {
-        for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, s.gridDims[1] - 1); ++y) {
-          for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, s.gridDims[0] - 1); ++x) {
-            const int cell = cellIndex(s, x, y, z);
-            for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
-              const int j = s.cellSpheres[k];
-              if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
-              const double reach = ri + s.radius[j] + skin;
-              if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
-              if (isExcluded(s, i, j)) continue;
-              newOther.push_back(j);
+  // Rows [begin, end) into `others` (j ascending per row), their ends in newStart (counts
+  // within the chunk, made absolute after the join).
+  auto searchRows = [&](int begin, int end, std::vector<int>& others) {
+    const uint64_t firstKey = static_cast<uint64_t>(begin) << 32;
+    const auto firstWide = std::lower_bound(widePairs.begin(), widePairs.end(), firstKey);
+    size_t wideCursor = static_cast<size_t>(firstWide - widePairs.begin());
+    std::vector<int>& newOther = others;
+    newOther.clear();
+    for (int i = begin; i < end; ++i) {
+      const size_t segmentBegin = newOther.size();
+      if (!s.sphereWide[i] && s.sphereActive[i]) {
+        const Vec3& pi = s.spherePos[i];
+        const double ri = s.radius[i];
+        const int oi = s.owner[i];
+        const auto c = cellCoords(s, pi);
+        for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, s.gridDims[2] - 1); ++z) {
+          for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, s.gridDims[1] - 1); ++y) {
+            for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, s.gridDims[0] - 1); ++x) {
+              const int cell = cellIndex(s, x, y, z);
+              for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
+                const int j = s.cellSpheres[k];
+                if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
+                const double reach = ri + s.radius[j] + skin;
+                if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
+                if (isExcluded(s, i, j)) continue;
+                newOther.push_back(j);
+              }
             }
           }
         }
       }
+      for (; wideCursor < widePairs.size() && static_cast<int>(widePairs[wideCursor] >> 32) == i; ++wideCursor) {
+        newOther.push_back(static_cast<int>(widePairs[wideCursor] & 0xffffffffu));
+      }
+      std::sort(newOther.begin() + static_cast<std::ptrdiff_t>(segmentBegin), newOther.end());
+      newStart[i + 1] = static_cast<int>(newOther.size());
     }
-    for (; wideCursor < widePairs.size() && static_cast<int>(widePairs[wideCursor] >> 32) == i; ++wideCursor) {
-      newOther.push_back(static_cast<int>(widePairs[wideCursor] & 0xffffffffu));
+  };
+  std::vector<int>& newOther = s.scratchOther;
+  const int rowChunks = (sphereCount + kRowChunkSpheres - 1) / kRowChunkSpheres;
+  const int rowThreads = stageThreads(s, sphereCount * kRowSearchItems);
+  if (rowThreads <= 1 || rowChunks <= 1) {
+    searchRows(0, sphereCount, newOther);
+  } else {
+    std::vector<std::vector<int>> chunkOthers(static_cast<size_t>(rowChunks));
+    forEachChunk(rowChunks, rowThreads, [&](int c) {
+      searchRows(c * kRowChunkSpheres, std::min(sphereCount, (c + 1) * kRowChunkSpheres), chunkOthers[c]);
+    });
+    newOther.clear();
+    for (int c = 0; c < rowChunks; ++c) {
+      const int offset = static_cast<int>(newOther.size());
+      for (int i = c * kRowChunkSpheres; i < std::min(sphereCount, (c + 1) * kRowChunkSpheres); ++i)
+        newStart[i + 1] += offset;
+      newOther.insert(newOther.end(), chunkOthers[c].begin(), chunkOthers[c].end());
     }
-    std::sort(newOther.begin() + static_cast<std::ptrdiff_t>(segmentBegin), newOther.end());
-    newStart[i + 1] = static_cast<int>(newOther.size());
   }
 
   // Carry the tangential history of pairs present in both lists (both sorted by (i, j)).
@@ -329,8 +364,22 @@ void buildWallList(WorldState& s) {
   for (int i = 0; i < sphereCount; ++i)
     if (s.sphereWide[i]) wideSpheres.push_back(i);
   struct Candidate { int sphere, wall, triangle; };
-  std::vector<Candidate> found;
+  // The searches in wall order: a plane whole, a mesh in chunks of kWallChunkTriangles
+  // triangles; each job's candidates in a list of its own, joined in job order.
+  struct WallJob { int wall, firstTriangle, endTriangle; };
+  std::vector<WallJob> jobs;
+  int searchItems = 0;
   for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
+    const int triangles = s.walls[w].isPlane ? 0 : static_cast<int>(s.walls[w].triangles.size());
+    if (s.walls[w].isPlane) jobs.push_back({w, 0, 0});
+    for (int t = 0; t < triangles; t += kWallChunkTriangles)
+      jobs.push_back({w, t, std::min(triangles, t + kWallChunkTriangles)});
+    searchItems += s.walls[w].isPlane ? sphereCount : triangles * kTriangleSearchItems;
+  }
+  std::vector<std::vector<Candidate>> jobFound(jobs.size());
+  forEachChunk(static_cast<int>(jobs.size()), stageThreads(s, searchItems), [&](int job) {
+    const int w = jobs[static_cast<size_t>(job)].wall;
+    std::vector<Candidate>& found = jobFound[static_cast<size_t>(job)];
     const WallState& wall = s.walls[w];
     if (wall.isPlane) {
       for (int i = 0; i < sphereCount; ++i) {
@@ -338,11 +387,13 @@ void buildWallList(WorldState& s) {
         const double d = std::abs((s.spherePos[i] - wall.planePoint).dot(wall.planeNormal));
         if (d < s.radius[i] + 2.0 * s.sphereMargin[i]) found.push_back({i, w, -1});
       }
-      continue;
+      return;
     }
     // r + 2 h0 of any sphere of base margin, and h0 that it may have moved since its binning
     const double inflate = s.maxRadius + 1.5 * s.def.skin;
-    for (int t = 0; t < static_cast<int>(wall.triangles.size()); ++t) {
+    const int firstTriangle = jobs[static_cast<size_t>(job)].firstTriangle;
+    const int endTriangle = jobs[static_cast<size_t>(job)].endTriangle;
+    for (int t = firstTriangle; t < endTriangle; ++t) {
       const auto& tri = wall.triangles[t];
       const Vec3 triLo = wall.vertices[tri[0]].cwiseMin(wall.vertices[tri[1]]).cwiseMin(wall.vertices[tri[2]]);
       const Vec3 triHi = wall.vertices[tri[0]].cwiseMax(wall.vertices[tri[1]]).cwiseMax(wall.vertices[tri[2]]);
@@ -378,7 +429,9 @@ void buildWallList(WorldState& s) {
         if (wallFeatureDistanceSquared(wall, t, p, &closest) < reach * reach) found.push_back({i, w, t});
       }
     }
-  }
+  });
+  std::vector<Candidate> found;
+  for (const std::vector<Candidate>& f : jobFound) found.insert(found.end(), f.begin(), f.end());
   s.wallCandStart.assign(sphereCount + 1, 0);
   for (const Candidate& c : found) ++s.wallCandStart[c.sphere + 1];
   for (int i = 0; i < sphereCount; ++i) s.wallCandStart[i + 1] += s.wallCandStart[i];

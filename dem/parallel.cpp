@@ -156,6 +156,7 @@ class Team {
 };
 
 thread_local std::unique_ptr<Team> tTeam;
+thread_local long long tTeamJobs = 0;
 
 /// A job of more than kMaxJobChunks chunks, run as groups of consecutive chunks.
 struct GroupedJob {
@@ -186,7 +187,10 @@ void runChunksOnTeam(int chunkCount, int threads, ChunkFunction function, void* 
   }
   if (!tTeam) tTeam = std::make_unique<Team>();
   tTeam->ensureWorkers(std::min(threads, 255) - 1);
+  ++tTeamJobs;
   tTeam->run(chunkCount, threads, function, context);
 }
+
+long long teamJobCount() { return tTeamJobs; }
 
 }  // namespace dem

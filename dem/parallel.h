@@ -24,6 +24,10 @@ using ChunkFunction = void (*)(void* context, int chunk);
 /// chunks on the calling thread alone. dem/parallel.cpp.
 void runChunksOnTeam(int chunkCount, int threads, ChunkFunction function, void* context);
 
+/// Jobs that runChunksOnTeam has handed to the calling thread's team so far (the tests count
+/// them to see which stages ran on the threads).
+long long teamJobCount();
+
 /// Runs body(chunk) for every chunk in [0, chunkCount), on up to `threads` threads (the
 /// calling thread alone when threads <= 1 or there is one chunk).
 template <class Body>
