@@ -321,15 +321,19 @@ void buildPairList(WorldState& s) {
   std::vector<Vec3>& newShear = s.scratchShear;
   newShear.assign(newOther.size(), Vec3::Zero());
   const bool hasOld = s.pairStart.size() == static_cast<size_t>(sphereCount) + 1;
+  // Row by row, each row's slots its own: the same row chunks on the threads.
+  const int rowThreadsAfter = stageThreads(s, sphereCount);
   if (hasOld) {
-    for (int i = 0; i < sphereCount; ++i) {
-      int a = s.pairStart[i];
-      const int aEnd = s.pairStart[i + 1];
-      for (int b = newStart[i]; b < newStart[i + 1] && a < aEnd; ++b) {
-        while (a < aEnd && s.pairOther[a] < newOther[b]) ++a;
-        if (a < aEnd && s.pairOther[a] == newOther[b]) newShear[b] = s.pairShear[a];
+    forEachChunk(rowChunks, rowThreadsAfter, [&](int c) {
+      for (int i = c * kRowChunkSpheres; i < std::min(sphereCount, (c + 1) * kRowChunkSpheres); ++i) {
+        int a = s.pairStart[i];
+        const int aEnd = s.pairStart[i + 1];
+        for (int b = newStart[i]; b < newStart[i + 1] && a < aEnd; ++b) {
+          while (a < aEnd && s.pairOther[a] < newOther[b]) ++a;
+          if (a < aEnd && s.pairOther[a] == newOther[b]) newShear[b] = s.pairShear[a];
+        }
       }
-    }
+    });
   }
   s.pairStart.swap(newStart);
   s.pairOther.swap(newOther);
@@ -339,13 +343,15 @@ void buildPairList(WorldState& s) {
   // contact and step).
   s.pairEffRadius.resize(s.pairOther.size());
   s.pairEffMass.resize(s.pairOther.size());
-  for (int i = 0; i < sphereCount; ++i) {
-    for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
-      const int j = s.pairOther[k];
-      s.pairEffRadius[k] = effectiveRadiusOf(s, i, j);
-      s.pairEffMass[k] = effectiveMassOf(s, i, j);
+  forEachChunk(rowChunks, rowThreadsAfter, [&](int c) {
+    for (int i = c * kRowChunkSpheres; i < std::min(sphereCount, (c + 1) * kRowChunkSpheres); ++i) {
+      for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
+        const int j = s.pairOther[k];
+        s.pairEffRadius[k] = effectiveRadiusOf(s, i, j);
+        s.pairEffMass[k] = effectiveMassOf(s, i, j);
+      }
     }
-  }
+  });
 }
 
 // Sphere-wall candidates: every (sphere, triangle) within r_i + 2 h_i, gathered per triangle:
@@ -523,12 +529,34 @@ Expiry listsExpired(const WorldState& s) {
     maxWall = std::max(maxWall, std::sqrt(maxVertex2));
   }
   const int n = static_cast<int>(s.spherePos.size());
-  if (s.wallListRefreshedAlone) {
-    return marginsExceededTwoReferences(n, s.spherePos.data()->data(), s.spherePosAtBuild.data()->data(),
-                                        s.spherePosAtWallBuild.data()->data(), s.sphereMargin.data(), maxWall);
+  // Spheres [begin, end): a flag over them (any split gives the same OR).
+  auto expiryOf = [&](int begin, int end) {
+    const int k = 3 * begin;
+    if (s.wallListRefreshedAlone) {
+      return marginsExceededTwoReferences(end - begin, s.spherePos.data()->data() + k,
+                                          s.spherePosAtBuild.data()->data() + k,
+                                          s.spherePosAtWallBuild.data()->data() + k, s.sphereMargin.data() + begin,
+                                          maxWall);
+    }
+    return marginsExceededOneReference(end - begin, s.spherePos.data()->data() + k,
+                                       s.spherePosAtBuild.data()->data() + k, s.sphereMargin.data() + begin, maxWall);
+  };
+  // The integrator's parts (a straight loop of the same kind).
+  const int parts =
+      std::max(1, std::min(stageThreads(s, n / kIntegratorItemsPerWorkItem), n / kParticlesPerThreadPart));
+  if (parts == 1) return expiryOf(0, n);
+  Expiry partExpiry[kMaxThreads];
+  forEachChunk(parts, parts, [&](int p) {
+    int begin = 0, end = 0;
+    splitRange(n, parts, p, 8, &begin, &end);
+    partExpiry[p] = expiryOf(begin, end);
+  });
+  Expiry e;
+  for (int p = 0; p < parts; ++p) {
+    e.pairs = e.pairs || partExpiry[p].pairs;
+    e.walls = e.walls || partExpiry[p].walls;
   }
-  return marginsExceededOneReference(n, s.spherePos.data()->data(), s.spherePosAtBuild.data()->data(),
-                                     s.sphereMargin.data(), maxWall);
+  return e;
 }
 
 /// The walls' and spheres' positions of the wall list just built: the reference of its expiry.

@@ -29,9 +29,12 @@ void cpuRelax() {
 }
 
 /// How long an idle worker spins before it sleeps (unit: ns). Longer than the gaps between a
-/// step's stages and between steps of a small world (a Charpy step is some 50 us), so that the
-/// workers stay awake through a run; short enough that an idle World costs no core for long.
-constexpr int64_t kSpinNanoseconds = 200000;
+/// step's stages (a few us) and than a small world's step (a Charpy step is some 30-50 us on one
+/// thread), so that the workers stay awake through a run; short, because a spinning worker
+/// takes a core from the rest of the machine (and, on a busy one, from its own calling thread).
+/// A sleeping worker costs a stage nothing but the wake-up call: the calling thread takes the
+/// chunks meanwhile.
+constexpr int64_t kSpinNanoseconds = 50000;
 
 /// The job word: generation (bits 40-63: tells a new job from the last one), threads that may
 /// take part (bits 32-39), next chunk to take (bits 16-31), chunk count (bits 0-15). One word,
@@ -95,7 +98,7 @@ class Team {
     // worker may be waiting for this core).
     for (int spins = 1; m_done.load(std::memory_order_acquire) < count; ++spins) {
       cpuRelax();
-      if ((spins & 1023) == 0) std::this_thread::yield();
+      if ((spins & 255) == 0) std::this_thread::yield();
     }
   }
 
