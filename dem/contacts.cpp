@@ -333,7 +333,10 @@ void computePairForces(WorldState& s) {
   PairTotals t;
   t.maxStiffness = s.maxStiffnessPerMass;
   t.maxOverlapRatio = s.maxOverlapRatio;
-  const int threads = stageThreads(s, sphereCount);
+  // The stage's work (stageThreads' items) grows with the candidate pairs, not the spheres: about
+  // 25 instructions a candidate in the Charpy cut, four to an item (a bonded stalk, whose bonded
+  // pairs are not listed, has rows of almost nothing).
+  const int threads = stageThreads(s, static_cast<int>(s.pairOther.size() / 4));
   if (threads <= 1) {
     // Each chunk's sums added as soon as it is done: the order of the several threads' way,
     // without a vector of chunk sums per step.

@@ -221,7 +221,8 @@ TEST(Threads, SpheresLeavingTheDomainAreBitIdenticalOnOneTwoAndThreeThreads) {
 
 TEST(Threads, CharpySizedStagesRunOnTheThreadsByDefaultAndStayBitIdentical) {
   // The default threshold (kDefaultMinimumParallelItems), not 0: at the Charpy cut's sizes the
-  // bond blocks, both clump passes and the pair stage's two loops must go to the team.
+  // bond blocks and both clump passes must go to the team every step (the pair stage, with the
+  // few hundred candidate pairs of this case, stays on one thread; the lists' builds go too).
   WallDef press;
   const WorldDef def = crushedInternodeDef(&press);
   World one(def), two(def);
@@ -244,9 +245,9 @@ TEST(Threads, CharpySizedStagesRunOnTheThreadsByDefaultAndStayBitIdentical) {
   }
   EXPECT_EQ(difference, "");
   EXPECT_EQ(oneJobs, 0);
-  EXPECT_GE(twoJobs, 5LL * steps) << "jobs on the team per step: " << static_cast<double>(twoJobs) / steps;
-  std::printf("Charpy-sized internode on 2 threads: %.2f jobs on the team a step\n",
-              static_cast<double>(twoJobs) / steps);
+  EXPECT_GE(twoJobs, 3LL * steps) << "jobs on the team per step: " << static_cast<double>(twoJobs) / steps;
+  std::printf("Charpy-sized internode on 2 threads: %.2f jobs on the team a step, %zu candidate pairs at the end\n",
+              static_cast<double>(twoJobs) / steps, two.stateUnchecked().pairOther.size());
 }
 
 TEST(Threads, TeamRunsEveryChunkOnceAndNestedChunksOnTheirThread) {
