@@ -49,8 +49,9 @@ Result runCommand(const std::string& command) {
   return r;
 }
 
+// The process id in the name: several builds' suites may run on one machine at once.
 fs::path freshDir(const std::string& name) {
-  const fs::path dir = fs::path(testing::TempDir()) / name;
+  const fs::path dir = fs::path(testing::TempDir()) / (name + "_" + std::to_string(getpid()));
   fs::remove_all(dir);
   return dir;
 }

@@ -2,6 +2,8 @@
 // (STL ASCII and binary, OBJ, PLY), generated into a temporary folder per test.
 #pragma once
 
+#include <unistd.h>
+
 #include <array>
 #include <cstdint>
 #include <cstring>
@@ -25,9 +27,11 @@ inline TriangleMesh makeBox(double a, double b, double c,
   return mesh;
 }
 
-/// A fresh, empty folder under the system temp folder, named after the test.
+/// A fresh, empty folder under the system temp folder, named after the test and the process
+/// (several builds' suites may run on one machine at once).
 inline std::filesystem::path freshTempDir(const std::string& name) {
-  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("agridem_machine_" + name);
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                                    ("agridem_machine_" + name + "_" + std::to_string(getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
