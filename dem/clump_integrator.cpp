@@ -6,6 +6,13 @@
 // q_mid = exp(dt/2 w_mid) q0, solved by fixed-point iteration to round-off (the implicit
 // midpoint rule: second order, time-reversible). I_world(q)^-1 v = q (I_body^-1 (q* v q)) q*.
 //
+// An axisymmetric clump (two equal principal moments, as every clump of spheres on one line:
+// the study's two-sphere bark particles) instead takes the exact torque-free turn under the
+// constant L_half: with I_perp, I_ax its moments and e its axis in the body frame,
+// q = exp(dt L / I_perp) q0 exp(dt (1/I_ax - 1/I_perp) (a.L) e), a = q0 e q0* (the axis in the
+// world frame; a.L is constant in the free motion). No iteration; the splitting (kick, exact
+// free turn, kick) is second order and time-reversible as well, and exact for a free clump.
+//
 // The clumps run in blocks of kClumpBlock lanes (SoA rows gathered from the particle state),
 // the lane loops written as straight code so that GCC runs four or eight clumps at once. Each
 // lane iterates until its own w_mid has converged (a lane that has stops changing), so a
@@ -54,7 +61,40 @@ struct ClumpGather {
   double wx[kClumpBlock], wy[kClumpBlock], wz[kClumpBlock];  ///< guess of w_mid in, w out (rad/s)
   double inv[6][kClumpBlock];     ///< body-frame I^-1 as xx, yy, zz, xy, xz, yz (1/(kg m^2))
   double scalar[kClumpBlock];     ///< out: 1 where the lane needs the exact form
+  /// integrateClumpsHalf1's gather only: the lanes' ClumpAxis (WorldState::clumpAxes), and how
+  /// many lanes are axisymmetric.
+  int axisymmetricCount = 0;
+  bool axisymmetric[kClumpBlock];
+  double ex[kClumpBlock], ey[kClumpBlock], ez[kClumpBlock];  ///< the axis e (body frame)
+  double invPerp[kClumpBlock], invAxExcess[kClumpBlock];      ///< 1/I_perp, 1/I_ax - 1/I_perp
 };
+
+/// Relative spread of moments, and of products of inertia against the largest moment, below
+/// which a clump counts as axisymmetric. The template's quadrature (dem/templates.cpp) gives a
+/// union of spheres on one line its two equal moments to about 1e-14 and its products of
+/// inertia to about 1e-19 of the moments (round-off of the grid sums); the axisymmetric turn
+/// then takes the two moments' mean: a change of the inertia far below the quadrature's own
+/// error (about 1e-5).
+constexpr double kAxisymmetricTolerance = 1e-12;
+
+/// The ClumpAxis of a body-frame inverse inertia m: axisymmetric where m is diagonal with two
+/// equal entries (to kAxisymmetricTolerance), the axis that of the third (z for three equal).
+ClumpAxis clumpAxisOf(const Mat3& m) {
+  ClumpAxis out;
+  const double largest = m.diagonal().cwiseAbs().maxCoeff();
+  const double offDiagonal = std::max({std::abs(m(0, 1)), std::abs(m(0, 2)), std::abs(m(1, 2))});
+  if (!(largest > 0.0) || offDiagonal > kAxisymmetricTolerance * largest) return out;
+  for (int k = 2; k >= 0; --k) {
+    const int i = (k + 1) % 3, j = (k + 2) % 3;
+    if (std::abs(m(i, i) - m(j, j)) > kAxisymmetricTolerance * largest) continue;
+    out.axisymmetric = true;
+    out.axis = Vec3::Unit(k);
+    out.invPerp = 0.5 * (m(i, i) + m(j, j));
+    out.invAxExcess = m(k, k) - out.invPerp;
+    return out;
+  }
+  return out;
+}
 
 AGRIDEM_ALWAYS_INLINE Q4 laneQuat(const ClumpGather& g, int c) { return {g.qw[c], g.qx[c], g.qy[c], g.qz[c]}; }
 AGRIDEM_ALWAYS_INLINE V3 laneL(const ClumpGather& g, int c) { return {g.lx[c], g.ly[c], g.lz[c]}; }
@@ -115,6 +155,33 @@ AGRIDEM_HOT_CLONES void turnClumpLanes(ClumpGather& g, double dt) {
   }
 }
 
+/// The exact free turn of a block's axisymmetric lanes (integrateClumpsHalf1): q =
+/// normalise(exp(dt L/I_perp) q0 exp(dt (1/I_ax - 1/I_perp) (a.L) e)), then w = I_world(q)^-1 L
+/// as in turnClumpLanes. Built for x86-64-v4 and -v3 too.
+AGRIDEM_HOT_CLONES void turnAxisymmetricLanes(ClumpGather& g, double dt) {
+  for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
+  for (int c = c0; c < c0 + kClumpGroup; ++c) {
+    const Q4 q0 = laneQuat(g, c);
+    const V3 L = laneL(g, c), e{g.ex[c], g.ey[c], g.ez[c]};
+    const V3 worldTurn = (dt * g.invPerp[c]) * L;
+    const V3 bodyTurn = (dt * g.invAxExcess[c] * dot(rotate(q0, e), L)) * e;
+    const Q4 q = seriesExp(worldTurn) * q0 * seriesExp(bodyTurn);
+    const double invNorm = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
+    const Q4 unit{invNorm * q.w, invNorm * q.x, invNorm * q.y, invNorm * q.z};
+    double m[6];
+    laneInverse(g, c, m);
+    const V3 w = rotate(unit, applySymmetric(m, rotate(conj(unit), L)));
+    g.qw[c] = unit.w;
+    g.qx[c] = unit.x;
+    g.qy[c] = unit.y;
+    g.qz[c] = unit.z;
+    g.wx[c] = w.x;
+    g.wy[c] = w.y;
+    g.wz[c] = w.z;
+    g.scalar[c] = (dot(worldTurn, worldTurn) >= kSeriesAngle2) | (dot(bodyTurn, bodyTurn) >= kSeriesAngle2) ? 1.0 : 0.0;
+  }
+}
+
 /// w = I_world(q)^-1 L of a block's lanes (integrateClumpsHalf2).
 AGRIDEM_HOT_CLONES void spinClumpLanes(ClumpGather& g) {
   for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
@@ -131,9 +198,10 @@ AGRIDEM_HOT_CLONES void spinClumpLanes(ClumpGather& g) {
 
 /// Clumps [first, first + count) of s.clumpParticles into the lanes, with `guess` as the first
 /// w (null: the particles' angular velocity); the lanes past `count` up to a whole group
-/// repeat the last clump.
-void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, ClumpGather& g) {
+/// repeat the last clump. With `axes`, their ClumpAxis too.
+void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, bool axes, ClumpGather& g) {
   g.laneCount = (count + kClumpGroup - 1) / kClumpGroup * kClumpGroup;
+  g.axisymmetricCount = 0;
   for (int c = 0; c < g.laneCount; ++c) {
     const int j = first + (c < count ? c : count - 1);
     const int i = s.clumpParticles[j];
@@ -153,6 +221,15 @@ void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, 
     const Mat3& m = s.invInertiaBody[i];
     const double inv[6] = {m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2)};
     for (int r = 0; r < 6; ++r) g.inv[r][c] = inv[r];
+    if (!axes) continue;
+    const ClumpAxis& axis = s.clumpAxes[j];
+    g.axisymmetric[c] = axis.axisymmetric;
+    g.axisymmetricCount += axis.axisymmetric ? 1 : 0;
+    g.ex[c] = axis.axis.x();
+    g.ey[c] = axis.axis.y();
+    g.ez[c] = axis.axis.z();
+    g.invPerp[c] = axis.invPerp;
+    g.invAxExcess[c] = axis.invAxExcess;
   }
 }
 
@@ -164,11 +241,19 @@ void placeClumpSpheres(WorldState& s, int i) {
 
 /// The scheme of the file header for one clump, with Eigen and the exact rotation of
 /// quatFromRotationVector: the lanes that turn too far for the series.
-void clumpTurnScalar(WorldState& s, int i, Vec3 wMid) {
+void clumpTurnScalar(WorldState& s, int i, const ClumpAxis& axis, Vec3 wMid) {
   const double dt = s.dt, halfDt = 0.5 * s.dt;
   const Quat q0 = s.orientation[i];
   const Vec3& L = s.angularMomentum[i];
   const Mat3& invInertiaBody = s.invInertiaBody[i];
+  if (axis.axisymmetric) {
+    const Vec3 bodyTurn = (dt * axis.invAxExcess * (q0 * axis.axis).dot(L)) * axis.axis;
+    s.orientation[i] =
+        (quatFromRotationVector((dt * axis.invPerp) * L) * q0 * quatFromRotationVector(bodyTurn)).normalized();
+    const Mat3 r = s.orientation[i].toRotationMatrix();
+    s.angularVelocity[i] = r * (invInertiaBody * (r.transpose() * L));
+    return;
+  }
   for (int iteration = 0; iteration < kMaxSpinIterations; ++iteration) {
     const Mat3 r = (quatFromRotationVector(halfDt * wMid) * q0).toRotationMatrix();
     const Vec3 wNext = r * (invInertiaBody * (r.transpose() * L));
@@ -183,6 +268,11 @@ void clumpTurnScalar(WorldState& s, int i, Vec3 wMid) {
 
 }  // namespace
 
+void classifyClumps(WorldState& s) {
+  s.clumpAxes.clear();
+  for (int i : s.clumpParticles) s.clumpAxes.push_back(clumpAxisOf(s.invInertiaBody[i]));
+}
+
 bool integrateClumpsHalf1(WorldState& s, const Vec3* guess) {
   const int clumpCount = static_cast<int>(s.clumpParticles.size());
   const int blockCount = (clumpCount + kClumpBlock - 1) / kClumpBlock;
@@ -192,17 +282,24 @@ bool integrateClumpsHalf1(WorldState& s, const Vec3* guess) {
   forEachChunk(blockCount, stageThreads(s, clumpCount), [&](int block) {
     const int first = block * kClumpBlock;
     const int count = std::min(kClumpBlock, clumpCount - first);
-    ClumpGather g;
-    gatherClumps(s, first, count, guess, g);
-    turnClumpLanes(g, s.dt);
+    ClumpGather g, axisymmetricTurn;
+    gatherClumps(s, first, count, guess, true, g);
+    // Blocks of one kind run one lane function; a block of both kinds runs both and takes
+    // each lane from its own.
+    const bool anyAxisymmetric = g.axisymmetricCount > 0, allAxisymmetric = g.axisymmetricCount == g.laneCount;
+    if (anyAxisymmetric && !allAxisymmetric) axisymmetricTurn = g;
+    if (allAxisymmetric) turnAxisymmetricLanes(g, s.dt);
+    else turnClumpLanes(g, s.dt);
+    if (anyAxisymmetric && !allAxisymmetric) turnAxisymmetricLanes(axisymmetricTurn, s.dt);
     Vec3 checksum = Vec3::Zero();
     for (int c = 0; c < count; ++c) {
       const int i = s.clumpParticles[first + c];
-      if (g.scalar[c] != 0.0) {
-        clumpTurnScalar(s, i, guess ? guess[first + c] : s.angularVelocity[i]);
+      const ClumpGather& lanes = g.axisymmetric[c] && !allAxisymmetric ? axisymmetricTurn : g;
+      if (lanes.scalar[c] != 0.0) {
+        clumpTurnScalar(s, i, s.clumpAxes[first + c], guess ? guess[first + c] : s.angularVelocity[i]);
       } else {
-        s.orientation[i] = Quat(g.qw[c], g.qx[c], g.qy[c], g.qz[c]);
-        s.angularVelocity[i] = Vec3(g.wx[c], g.wy[c], g.wz[c]);
+        s.orientation[i] = Quat(lanes.qw[c], lanes.qx[c], lanes.qy[c], lanes.qz[c]);
+        s.angularVelocity[i] = Vec3(lanes.wx[c], lanes.wy[c], lanes.wz[c]);
       }
       placeClumpSpheres(s, i);
       checksum += s.angularVelocity[i];
@@ -221,7 +318,7 @@ bool integrateClumpsHalf2(WorldState& s) {
     const int first = block * kClumpBlock;
     const int count = std::min(kClumpBlock, clumpCount - first);
     ClumpGather g;
-    gatherClumps(s, first, count, nullptr, g);
+    gatherClumps(s, first, count, nullptr, false, g);
     spinClumpLanes(g);
     Vec3 checksum = Vec3::Zero();
     for (int c = 0; c < count; ++c) {

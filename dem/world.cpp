@@ -295,6 +295,7 @@ void fillCoordinateArrays(WorldState& s) {
     }
   }
   s.clumpSpinGuess.assign(s.clumpParticles.size(), Vec3::Zero());
+  classifyClumps(s);
 }
 
 World::World(const WorldDef& def) : m_state(std::make_unique<WorldState>()) {

@@ -121,6 +121,16 @@ inline constexpr int kParticlesPerThreadPart = 64;
 /// sums, so that they do not depend on the thread count.
 inline constexpr int kPairChunkSpheres = 128;
 
+/// A clump's inertia as the clump integrator sees it (dem/clump_integrator.cpp): where two
+/// principal moments are equal and the body axes are principal, the symmetry axis in the body
+/// frame and the moments, for the exact torque-free turn of an axisymmetric body.
+struct ClumpAxis {
+  bool axisymmetric = false;
+  Vec3 axis = Vec3::UnitZ();  ///< unit, body frame
+  double invPerp = 0.0;       ///< 1/I_perp (1/(kg m^2))
+  double invAxExcess = 0.0;   ///< 1/I_ax - 1/I_perp (1/(kg m^2))
+};
+
 struct WorldState {
   WorldDef def;                                 ///< as given (validated)
   int threadCount = 1;                          ///< World::setThreadCount
@@ -166,6 +176,9 @@ struct WorldState {
   std::vector<int> sphereParticles, clumpParticles;
   std::vector<Vec3> clumpSpinGuess;  ///< per clump: scratch of integrateHalf1 (unit: rad/s)
   std::vector<uint8_t> clumpBlockFinite;  ///< per block of clumps: scratch of the clump passes
+  /// Per clump of clumpParticles: whether its inertia is axisymmetric, for the exact free turn
+  /// (dem/clump_integrator.cpp; set by classifyClumps).
+  std::vector<ClumpAxis> clumpAxes;
 
   // ---- spheres ----
   std::vector<Vec3> spherePos;       ///< world centre (m)
@@ -302,6 +315,8 @@ void computePairForces(WorldState& s);             // dem/contacts.cpp
 /// w_mid of clump j of clumpParticles. integrateHalf2's: w = I_world^-1 L. Both return false
 /// if an angular velocity is not finite. dem/clump_integrator.cpp.
 bool integrateClumpsHalf1(WorldState& s, const Vec3* guess);
+/// WorldState::clumpAxes from clumpParticles and invInertiaBody (with fillCoordinateArrays).
+void classifyClumps(WorldState& s);
 bool integrateClumpsHalf2(WorldState& s);
 /// The domain (dem/domain.cpp): at creation, every particle's centre of mass inside the box
 /// (throws DefinitionError naming those outside); at the end of each step, the particles whose

@@ -1,0 +1,74 @@
+// The clumps' spin (dem/clump_integrator.cpp): an axisymmetric clump (two spheres on a line,
+// the study's bark particle) takes the exact torque-free turn; checked against the closed form
+// of the free symmetric top, on the lane path (turns below 0.01 rad a step) and on the scalar
+// path (larger turns). The asymmetric clump's implicit midpoint rule is checked in world_test.cpp.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "dem/dem.h"
+#include "dem/templates.h"
+#include "tests/dem/test_worlds.h"
+
+namespace dem {
+namespace {
+
+using test::singleMaterialDef;
+
+constexpr double kDensity = 1000.0;
+
+/// A free two-sphere clump (axis along the template's x) turned by `orientation`, spinning at w0.
+WorldDef twoSphereClumpDef(double dt, const Quat& orientation, const Vec3& w0) {
+  WorldDef def = singleMaterialDef(kDensity, 1e4, 0.25, 0.5, 0.3);  // soft: only for the dt check
+  def.templates.push_back(TemplateDef{"pair", {SphereDef{Vec3(-0.005, 0, 0), 0.01}, SphereDef{Vec3(0.005, 0, 0), 0.01}}, 0});
+  def.gravity.setZero();
+  def.timeStep = dt;
+  def.particles.push_back(ParticleDef{0, Vec3::Zero(), orientation, Vec3::Zero(), w0});
+  return def;
+}
+
+Quat rotationOf(const Vec3& phi) {
+  const double angle = phi.norm();
+  return angle > 0.0 ? Quat(Eigen::AngleAxisd(angle, phi / angle)) : Quat::Identity();
+}
+
+/// Runs the clump for `steps` steps and compares its orientation and spin with the free
+/// symmetric top: L constant in the world frame, q(t) = R(t L / I_perp) q0 R(t (1/I_ax -
+/// 1/I_perp) (a.L) e) with e the body axis and a = q0 e.
+void expectClosedForm(double dt, int steps, const Vec3& w0, double tolerance) {
+  const Quat q0(Eigen::AngleAxisd(0.7, Vec3(1, -2, 0.5).normalized()));
+  const WorldDef def = twoSphereClumpDef(dt, q0, w0);
+  World world(def);
+  const TemplateProperties tp = computeTemplateProperties(def.templates[0], kDensity);
+  // The template's moments about x (the axis) and the mean of the two others.
+  const double iAx = tp.inertia(0, 0), iPerp = 0.5 * (tp.inertia(1, 1) + tp.inertia(2, 2));
+  ASSERT_GT(std::abs(iPerp - iAx), 0.1 * iAx);  // a clearly prolate clump: the axis precesses
+  const Vec3 e = Vec3::UnitX();
+  const Vec3 L = world.particleAngularMomentum(0);
+  const double axialMomentum = (q0 * e).dot(L);
+  for (int k = 0; k < steps; ++k) ASSERT_EQ(world.step(), static_cast<uint32_t>(kStepOk));
+  const double t = steps * dt;
+  const Quat expected = rotationOf(t / iPerp * L) * q0 * rotationOf(t * (1.0 / iAx - 1.0 / iPerp) * axialMomentum * e);
+  const Quat q = world.orientations()[0];
+  EXPECT_LT(q.angularDistance(expected), tolerance);
+  // w = L / I_perp + (1/I_ax - 1/I_perp) (a.L) a with a the axis now.
+  const Vec3 a = expected * e;
+  const Vec3 wExpected = L / iPerp + (1.0 / iAx - 1.0 / iPerp) * axialMomentum * a;
+  EXPECT_LT((world.angularVelocities()[0] - wExpected).norm(), tolerance * wExpected.norm());
+  EXPECT_LT((world.particleAngularMomentum(0) - L).norm(), 1e-13 * L.norm());
+  // The run went round several times (the test is not a short one).
+  EXPECT_GT(t * wExpected.norm(), 10.0);
+}
+
+TEST(ClumpIntegrator, AxisymmetricClumpFollowsTheFreeSymmetricTop) {
+  // |w| dt = 1e-3: the lanes' series turn. 20 000 steps, about 20 rad.
+  expectClosedForm(1e-4, 20000, Vec3(3.0, -5.0, 8.0), 1e-11);
+}
+
+TEST(ClumpIntegrator, AxisymmetricClumpAtHighSpinTakesTheExactRotation) {
+  // |w| dt = 0.03: turns beyond the series' 0.01 rad, by the scalar path's exact rotation.
+  expectClosedForm(1e-4, 2000, Vec3(90.0, -150.0, 240.0), 1e-11);
+}
+
+}  // namespace
+}  // namespace dem
