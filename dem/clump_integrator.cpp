@@ -61,8 +61,7 @@ struct ClumpGather {
   double wx[kClumpBlock], wy[kClumpBlock], wz[kClumpBlock];  ///< guess of w_mid in, w out (rad/s)
   double inv[6][kClumpBlock];     ///< body-frame I^-1 as xx, yy, zz, xy, xz, yz (1/(kg m^2))
   double scalar[kClumpBlock];     ///< out: 1 where the lane needs the exact form
-  /// integrateClumpsHalf1's gather only: the lanes' ClumpAxis (WorldState::clumpAxes), and how
-  /// many lanes are axisymmetric.
+  /// The lanes' ClumpAxis (WorldState::clumpAxes), and how many lanes are axisymmetric.
   int axisymmetricCount = 0;
   bool axisymmetric[kClumpBlock];
   double ex[kClumpBlock], ey[kClumpBlock], ez[kClumpBlock];  ///< the axis e (body frame)
@@ -155,9 +154,16 @@ AGRIDEM_HOT_CLONES void turnClumpLanes(ClumpGather& g, double dt) {
   }
 }
 
+/// I_world(q)^-1 L of an axisymmetric lane: L / I_perp + (1/I_ax - 1/I_perp) (a.L) a with
+/// a = q e q* (one turn of a vector instead of applySymmetric between two).
+AGRIDEM_ALWAYS_INLINE V3 axisymmetricSpin(const ClumpGather& g, int c, const Q4& q, const V3& L) {
+  const V3 a = rotate(q, V3{g.ex[c], g.ey[c], g.ez[c]});
+  return g.invPerp[c] * L + (g.invAxExcess[c] * dot(a, L)) * a;
+}
+
 /// The exact free turn of a block's axisymmetric lanes (integrateClumpsHalf1): q =
 /// normalise(exp(dt L/I_perp) q0 exp(dt (1/I_ax - 1/I_perp) (a.L) e)), then w = I_world(q)^-1 L
-/// as in turnClumpLanes. Built for x86-64-v4 and -v3 too.
+/// (axisymmetricSpin). Built for x86-64-v4 and -v3 too.
 AGRIDEM_HOT_CLONES void turnAxisymmetricLanes(ClumpGather& g, double dt) {
   for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
   for (int c = c0; c < c0 + kClumpGroup; ++c) {
@@ -168,9 +174,7 @@ AGRIDEM_HOT_CLONES void turnAxisymmetricLanes(ClumpGather& g, double dt) {
     const Q4 q = seriesExp(worldTurn) * q0 * seriesExp(bodyTurn);
     const double invNorm = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
     const Q4 unit{invNorm * q.w, invNorm * q.x, invNorm * q.y, invNorm * q.z};
-    double m[6];
-    laneInverse(g, c, m);
-    const V3 w = rotate(unit, applySymmetric(m, rotate(conj(unit), L)));
+    const V3 w = axisymmetricSpin(g, c, unit, L);
     g.qw[c] = unit.w;
     g.qx[c] = unit.x;
     g.qy[c] = unit.y;
@@ -196,10 +200,23 @@ AGRIDEM_HOT_CLONES void spinClumpLanes(ClumpGather& g) {
   }
 }
 
+/// w = I_world(q)^-1 L of a block's axisymmetric lanes (integrateClumpsHalf2).
+AGRIDEM_HOT_CLONES void spinAxisymmetricLanes(ClumpGather& g) {
+  for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
+  for (int c = c0; c < c0 + kClumpGroup; ++c) {
+    const V3 w = axisymmetricSpin(g, c, laneQuat(g, c), laneL(g, c));
+    g.wx[c] = w.x;
+    g.wy[c] = w.y;
+    g.wz[c] = w.z;
+  }
+}
+
 /// Clumps [first, first + count) of s.clumpParticles into the lanes, with `guess` as the first
 /// w (null: the particles' angular velocity); the lanes past `count` up to a whole group
-/// repeat the last clump. With `axes`, their ClumpAxis too.
-void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, bool axes, ClumpGather& g) {
+/// repeat the last clump. With their ClumpAxis: the axisymmetric lanes' I^-1 rows are zeros
+/// (their lane functions do not read them; in a block of both kinds the other lane function
+/// computes them and drops them).
+void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, ClumpGather& g) {
   g.laneCount = (count + kClumpGroup - 1) / kClumpGroup * kClumpGroup;
   g.axisymmetricCount = 0;
   for (int c = 0; c < g.laneCount; ++c) {
@@ -218,10 +235,6 @@ void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, 
     g.wx[c] = w.x();
     g.wy[c] = w.y();
     g.wz[c] = w.z();
-    const Mat3& m = s.invInertiaBody[i];
-    const double inv[6] = {m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2)};
-    for (int r = 0; r < 6; ++r) g.inv[r][c] = inv[r];
-    if (!axes) continue;
     const ClumpAxis& axis = s.clumpAxes[j];
     g.axisymmetric[c] = axis.axisymmetric;
     g.axisymmetricCount += axis.axisymmetric ? 1 : 0;
@@ -230,6 +243,13 @@ void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, 
     g.ez[c] = axis.axis.z();
     g.invPerp[c] = axis.invPerp;
     g.invAxExcess[c] = axis.invAxExcess;
+    if (axis.axisymmetric) {
+      for (int r = 0; r < 6; ++r) g.inv[r][c] = 0.0;
+      continue;
+    }
+    const Mat3& m = s.invInertiaBody[i];
+    const double inv[6] = {m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2)};
+    for (int r = 0; r < 6; ++r) g.inv[r][c] = inv[r];
   }
 }
 
@@ -250,8 +270,8 @@ void clumpTurnScalar(WorldState& s, int i, const ClumpAxis& axis, Vec3 wMid) {
     const Vec3 bodyTurn = (dt * axis.invAxExcess * (q0 * axis.axis).dot(L)) * axis.axis;
     s.orientation[i] =
         (quatFromRotationVector((dt * axis.invPerp) * L) * q0 * quatFromRotationVector(bodyTurn)).normalized();
-    const Mat3 r = s.orientation[i].toRotationMatrix();
-    s.angularVelocity[i] = r * (invInertiaBody * (r.transpose() * L));
+    const Vec3 a = s.orientation[i] * axis.axis;  // w as axisymmetricSpin
+    s.angularVelocity[i] = axis.invPerp * L + (axis.invAxExcess * a.dot(L)) * a;
     return;
   }
   for (int iteration = 0; iteration < kMaxSpinIterations; ++iteration) {
@@ -283,7 +303,7 @@ bool integrateClumpsHalf1(WorldState& s, const Vec3* guess) {
     const int first = block * kClumpBlock;
     const int count = std::min(kClumpBlock, clumpCount - first);
     ClumpGather g, axisymmetricTurn;
-    gatherClumps(s, first, count, guess, true, g);
+    gatherClumps(s, first, count, guess, g);
     // Blocks of one kind run one lane function; a block of both kinds runs both and takes
     // each lane from its own.
     const bool anyAxisymmetric = g.axisymmetricCount > 0, allAxisymmetric = g.axisymmetricCount == g.laneCount;
@@ -317,13 +337,19 @@ bool integrateClumpsHalf2(WorldState& s) {
   forEachChunk(blockCount, stageThreads(s, clumpCount), [&](int block) {
     const int first = block * kClumpBlock;
     const int count = std::min(kClumpBlock, clumpCount - first);
-    ClumpGather g;
-    gatherClumps(s, first, count, nullptr, false, g);
-    spinClumpLanes(g);
+    ClumpGather g, axisymmetricSpins;
+    gatherClumps(s, first, count, nullptr, g);
+    // As in integrateClumpsHalf1: one lane function a block of one kind, both for both kinds.
+    const bool anyAxisymmetric = g.axisymmetricCount > 0, allAxisymmetric = g.axisymmetricCount == g.laneCount;
+    if (anyAxisymmetric && !allAxisymmetric) axisymmetricSpins = g;
+    if (allAxisymmetric) spinAxisymmetricLanes(g);
+    else spinClumpLanes(g);
+    if (anyAxisymmetric && !allAxisymmetric) spinAxisymmetricLanes(axisymmetricSpins);
     Vec3 checksum = Vec3::Zero();
     for (int c = 0; c < count; ++c) {
       const int i = s.clumpParticles[first + c];
-      s.angularVelocity[i] = Vec3(g.wx[c], g.wy[c], g.wz[c]);
+      const ClumpGather& lanes = g.axisymmetric[c] && !allAxisymmetric ? axisymmetricSpins : g;
+      s.angularVelocity[i] = Vec3(lanes.wx[c], lanes.wy[c], lanes.wz[c]);
       checksum += s.angularVelocity[i];
     }
     finite[block] = checksum.allFinite() ? 1 : 0;

@@ -70,5 +70,41 @@ TEST(ClumpIntegrator, AxisymmetricClumpAtHighSpinTakesTheExactRotation) {
   expectClosedForm(1e-4, 2000, Vec3(90.0, -150.0, 240.0), 1e-11);
 }
 
+TEST(ClumpIntegrator, ClumpsOfBothKindsInOneBlockTurnAsEachAlone) {
+  // An axisymmetric pair and an asymmetric three-sphere clump, far apart, in one block of lanes
+  // (both lane functions run and each lane takes its own), against each in a world of its own:
+  // bit for bit.
+  const double dt = 1e-4;
+  const Quat q0(Eigen::AngleAxisd(0.7, Vec3(1, -2, 0.5).normalized()));
+  const Vec3 w0(3.0, -5.0, 8.0);
+  const TemplateDef tri{"tri", {SphereDef{Vec3(0, 0, 0), 0.01}, SphereDef{Vec3(0.012, 0, 0), 0.008},
+                                SphereDef{Vec3(0, 0.009, 0.002), 0.006}}, 0};
+  WorldDef pairAlone = twoSphereClumpDef(dt, q0, w0);
+  WorldDef triAlone = pairAlone;
+  triAlone.templates = {tri};
+  triAlone.particles[0].position = Vec3(1, 0, 0);
+  WorldDef both = pairAlone;
+  both.templates.push_back(tri);
+  both.particles.push_back(triAlone.particles[0]);
+  both.particles[1].templateIndex = 1;
+  World a(pairAlone), b(triAlone), ab(both);
+  for (int k = 0; k < 200; ++k) {
+    a.step();
+    b.step();
+    ab.step();
+  }
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_EQ(ab.orientations()[0].coeffs()[i], a.orientations()[0].coeffs()[i]);
+    EXPECT_EQ(ab.orientations()[1].coeffs()[i], b.orientations()[0].coeffs()[i]);
+  }
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(ab.angularVelocities()[0][i], a.angularVelocities()[0][i]);
+    EXPECT_EQ(ab.angularVelocities()[1][i], b.angularVelocities()[0][i]);
+  }
+  // Both clumps did turn.
+  EXPECT_GT(a.orientations()[0].angularDistance(q0), 0.05);
+  EXPECT_GT(b.orientations()[0].angularDistance(q0), 0.05);
+}
+
 }  // namespace
 }  // namespace dem
