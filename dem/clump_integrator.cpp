@@ -63,7 +63,7 @@ struct ClumpGather {
   double scalar[kClumpBlock];     ///< out: 1 where the lane needs the exact form
   /// The lanes' ClumpAxis (WorldState::clumpAxes), and how many lanes are axisymmetric.
   int axisymmetricCount = 0;
-  bool axisymmetric[kClumpBlock];
+  bool axisymmetric[kClumpBlock] = {};  // initialised: the struct is copied whole (a block of both kinds)
   double ex[kClumpBlock], ey[kClumpBlock], ez[kClumpBlock];  ///< the axis e (body frame)
   double invPerp[kClumpBlock], invAxExcess[kClumpBlock];      ///< 1/I_perp, 1/I_ax - 1/I_perp
 };
