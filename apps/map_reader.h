@@ -160,6 +160,12 @@ class MapReader {
       else ok = false;
     }
     if (!ok) return std::nullopt;
+    // Each component finite, the length too: [0, 0, 1e300] has none (it overflows), and every
+    // use of the vector (a speed, a distance, a direction) would turn into inf or nan.
+    if (!std::isfinite(v.norm())) {
+      m_problems.addValue(n, path, "too large (its length is beyond the range of a number)");
+      return std::nullopt;
+    }
     return v;
   }
 

@@ -277,7 +277,8 @@ class ScenarioParser {
       s.sphereRadius = r.quantity("sphere_radius", dim::kLength, kPositive, s.sphereRadius);
       s.clumpSpacing = r.quantity("clump_spacing", dim::kLength, kNonNegative, 0.0);
       s.pithOuterRingCount = static_cast<int>(r.integer("pith_outer_ring_count", 0, 1000, false).value_or(0));
-      s.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, kNonNegative, s.gapTolerance);
+      // At most a radius: a larger gap bonds spheres far apart (every one to every other for 1e9).
+      s.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, Range{0.0, 1.0, false, false}, s.gapTolerance);
       s.seed = static_cast<unsigned>(r.integer("seed", 0, 4294967295LL, false).value_or(0));
       m_internode = n;
     }
@@ -320,7 +321,7 @@ class ScenarioParser {
     if (n == nullptr) return;
     MapReader r(*n, "bonds", m_problems);
     m_def.bonds.model = r.choice("model", {"timoshenko", "parallel"}, false).value_or("timoshenko");
-    m_def.bonds.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, kNonNegative, 1e-3);
+    m_def.bonds.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, Range{0.0, 1.0, false, false}, 1e-3);
     m_def.bonds.seed = static_cast<unsigned>(r.integer("seed", 0, 4294967295LL, false).value_or(1));
     r.finish();
   }

@@ -53,6 +53,10 @@ constexpr UnitEntry kUnits[] = {
     {"%", 0.01, dim::kDimensionless},
 };
 
+// Powers of one unit (`m^-3`) and exponents of a dimension that a unit expression may reach.
+constexpr int kMaxPower = 99;
+constexpr int kMaxExponent = 999;
+
 Dimension scaled(const Dimension& d, int power) {
   return Dimension{d.mass * power, d.length * power, d.time * power, d.angle * power};
 }
@@ -121,6 +125,12 @@ bool parseUnitExpression(std::string_view expr, double& factor, Dimension& dimen
         error = cat({"bad power in unit \"", expr, "\""});
         return false;
       }
+      // Far beyond any unit's power, and the dimension's exponents below stay far from int's
+      // range (a power of 2147483647 times a unit's 2 would overflow).
+      if (power < -kMaxPower || power > kMaxPower) {
+        error = cat({"bad power in unit \"", expr, "\": must be a whole number from -99 to 99"});
+        return false;
+      }
       j = k;
     }
     const UnitEntry* entry = nullptr;
@@ -132,6 +142,12 @@ bool parseUnitExpression(std::string_view expr, double& factor, Dimension& dimen
     }
     factor *= std::pow(entry->toSi, sign * power);
     dimension = added(dimension, scaled(entry->dimension, sign * power));
+    // Each term adds at most 3 * kMaxPower to an exponent: checked after each, none overflows.
+    for (const int e : {dimension.mass, dimension.length, dimension.time, dimension.angle})
+      if (e < -kMaxExponent || e > kMaxExponent) {
+        error = cat({"unit \"", expr, "\": powers too large (a dimension's exponent beyond 999)"});
+        return false;
+      }
     sawFactor = true;
     i = j;
   }

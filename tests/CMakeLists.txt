@@ -21,6 +21,8 @@ add_subdirectory(machine)
 add_subdirectory(coupling)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/apps/CMakeLists.txt)
   add_subdirectory(apps)
+  # The seeded fuzzer of scenario files and meshes (docs/fuzzing.md).
+  add_subdirectory(fuzz)
 endif()
 # pytest suite of python/agridem (needs the agridem program; skipped without Debian's modules).
 add_subdirectory(python)
