@@ -287,7 +287,8 @@ TEST(Status, ErrorMessagesOfTheSmallFilesNameTheSystemsReason) {
   }
 }
 
-// A dynamic part far from its hinge: swinging at 10 rad/s its centre moves at 1e309 m/s.
+// A dynamic part far from its hinge: swinging at 1e300 rad/s its centre moves at 1e310 m/s.
+// (Not a position of 1e308 m: a vector whose length overflows is refused by the reader.)
 TEST(Watch, ANonFiniteBodyStopsTheRunFailedWithWhatAndWhen) {
   const ScratchDir scratch("agridem_rel_nonfinite");
   const fs::path& dir = scratch.path();
@@ -308,11 +309,11 @@ parts:
     material: steel
     motion: dynamic
     density: 7850 kg/m^3
-    position: [1e308, 0, 0.815]
+    position: [1e10, 0, 0.815]
     hinge:
       pivot: [0, 0, 0.815]
       axis: [0, -1, 0]
-      initial_angular_velocity: 10
+      initial_angular_velocity: 1e300
 solver: {time_step: auto, duration: 10 ms}
 )");
   const Result r = runCli("run " + (dir / "fling.yaml").string() + " -q -o " + (dir / "out").string());
