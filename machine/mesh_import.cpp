@@ -75,9 +75,13 @@ class VertexWelder {
 
  private:
   std::array<std::int64_t, 3> cellOf(const Eigen::Vector3d& p) const {
-    return {static_cast<std::int64_t>(std::floor(p.x() / m_tolerance)),
-            static_cast<std::int64_t>(std::floor(p.y() / m_tolerance)),
-            static_cast<std::int64_t>(std::floor(p.z() / m_tolerance))};
+    // Clamped far inside int64's range: a point 1e10 tolerances from the origin or more (or a
+    // quotient that overflowed) shares the edge cells, and the neighbours' cell + 1 cannot
+    // overflow. Candidates are always checked by distance, so only the speed is at stake.
+    const auto cell = [this](double x) {
+      return static_cast<std::int64_t>(std::clamp(std::floor(x / m_tolerance), -1e18, 1e18));
+    };
+    return {cell(p.x()), cell(p.y()), cell(p.z())};
   }
   // Hash collisions only cost a distance test: candidates are always checked by distance.
   static std::uint64_t hashOf(const std::array<std::int64_t, 3>& c) {
@@ -121,6 +125,14 @@ void collectNode(const aiScene& scene, const aiNode& node, const aiMatrix4x4& pa
       points[v] = unitToMetre * Eigen::Vector3d(static_cast<double>(placed.x),
                                                 static_cast<double>(placed.y),
                                                 static_cast<double>(placed.z));
+      // Finite as written, not once placed by the file's node transforms (in float) and
+      // scaled to metres: 3e38 in a file of unit 1e300 m.
+      if (!points[v].allFinite()) {
+        throw MeshImportError(path + ": vertex " + std::to_string(v) + " of mesh \"" + mesh.mName.C_Str() +
+                              "\" at " + vectorText(rawPoint) + " in the file is beyond the range of a number once "
+                              "placed and scaled to metres (unit " + detail::numberText(unitToMetre) +
+                              " m): coordinates times the unit must be finite numbers");
+      }
     }
     // Keep triangles in file order; skip points and lines (triangulation made polygons
     // into triangles already).

@@ -19,4 +19,10 @@ target_compile_definitions(fuzz_inputs_test PRIVATE AGRIDEM_SOURCE_DIR="${PROJEC
                            AGRIDEM_FUZZ_WATCHDOG_S=${AGRIDEM_FUZZ_WATCHDOG_S})
 agridem_set_warnings(fuzz_inputs_test)
 add_dependencies(fuzz_inputs_test agridem)
-gtest_discover_tests(fuzz_inputs_test DISCOVERY_TIMEOUT 60)
+if(AGRIDEM_SANITIZE)
+  # assimp's own leak on some damaged files, suppressed (lsan_assimp.supp says why).
+  gtest_discover_tests(fuzz_inputs_test DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_assimp.supp")
+else()
+  gtest_discover_tests(fuzz_inputs_test DISCOVERY_TIMEOUT 60)
+endif()

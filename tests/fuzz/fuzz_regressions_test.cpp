@@ -4,7 +4,10 @@
 // and set-up checks that ran for minutes (a hang to the watchdog).
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -13,6 +16,7 @@
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
 #include "apps/units.h"
+#include "machine/mesh_import.h"
 #include "tests/apps/scratch_dir.h"
 
 namespace agridem_fuzz {
@@ -113,6 +117,36 @@ TEST(FuzzRegressions, BondGapToleranceAboveOneRadiusIsRefused) {
   EXPECT_EQ(copy.problems("scenarios/charpy_cutting.yaml"),
             std::vector<std::string>{copy.path("scenarios/maize_internode.yaml").string() +
                                      ":29: specimen.gap_tolerance = 2147483648: must be in [0, 1]"});
+}
+
+// Found under UBSan by the mesh mutations with a huge unit: a coordinate finite in the file
+// (the largest float) but not once scaled to metres went on into the welder, whose cell index
+// (floor of inf, cast to int64) then overflowed when its neighbours were looked up.
+TEST(FuzzRegressions, MeshCoordinateBeyondRangeOnceScaledIsRefused) {
+  const agridem_test::ScratchDir scratch("agridem_fuzz_reg_mesh");
+  const fs::path file = scratch.path() / "huge.stl";
+  // A binary STL of one triangle: 80-byte header, the count, normal, three corners, attribute.
+  std::string bytes(84 + 50, '\0');
+  const std::uint32_t count = 1;
+  std::memcpy(bytes.data() + 80, &count, sizeof count);
+  const float big = std::numeric_limits<float>::max();
+  const float corners[9] = {0.0f, 0.0f, 0.0f, big, 0.0f, 0.0f, 0.0f, big, 0.0f};
+  std::memcpy(bytes.data() + 96, corners, sizeof corners);
+  agridem_test::writeFile(file, bytes);
+  machine::MeshImportOptions options;
+  options.unitToMetre = 1e300;
+  try {
+    (void)machine::importMesh(file.string(), options);
+    ADD_FAILURE() << "imported";
+  } catch (const machine::MeshImportError& e) {
+    EXPECT_NE(std::string(e.what()).find(": vertex 1 of mesh "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("is beyond the range of a number once placed and scaled to metres (unit "
+                                         "1e+300 m)"),
+              std::string::npos)
+        << e.what();
+  }
+  // In metres the same file reads (a triangle with legs of 3.4e38 m).
+  EXPECT_NO_THROW((void)machine::importMesh(file.string()));
 }
 
 }  // namespace
