@@ -101,6 +101,9 @@ void buildInternode(const ScenarioDef& def, Prepared& out, std::vector<std::stri
   d.friction = def.particleContact.friction;
   d.rollingFriction = def.particleContact.rollingFriction;
   d.seed = s.seed;
+  d.resolutionRule = s.tissueRule ? dem::ResolutionRule::Tissue : dem::ResolutionRule::Study;
+  d.barkThickness = s.barkThickness;
+  d.referenceRadius = s.referenceRadius;
   const char* names[5] = {"bark_axial", "bark_tangential", "pith_axial", "pith_tangential", "pith_to_bark"};
   for (int i = 0; i < 5; ++i) {
     for (const BondTypeSpec& b : def.bondTypes) {

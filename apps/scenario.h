@@ -95,6 +95,11 @@ struct SpecimenSpec {
   dem::Vec3 axis = dem::Vec3::UnitX();   ///< stalk axis (unit vector)
   double targetMass = 0.0;               ///< > 0: scale densities so the model has this mass (unit: kg)
   double realMass = 42.52e-3;            ///< reported beside the model's mass (unit: kg)
+  /// `resolution_rule: tissue` (docs/specimen.md, "Any resolution"): the tissue's bark
+  /// thickness and reference radius; `study` (default): the study's layout at any r.
+  bool tissueRule = false;
+  double barkThickness = 0.0;            ///< (unit: m); 0: 2 x referenceRadius
+  double referenceRadius = 2.57623e-3;   ///< (unit: m)
   SourceRef ref;
 };
 

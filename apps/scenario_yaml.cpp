@@ -279,9 +279,32 @@ class ScenarioParser {
       s.pithOuterRingCount = static_cast<int>(r.integer("pith_outer_ring_count", 0, 1000, false).value_or(0));
       s.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, kNonNegative, s.gapTolerance);
       s.seed = static_cast<unsigned>(r.integer("seed", 0, 4294967295LL, false).value_or(0));
+      parseResolutionRule(*n, r, s);
       m_internode = n;
     }
     r.finish();
+  }
+
+  // specimen.resolution_rule and its keys (docs/scenarios.md, docs/specimen.md "Any resolution").
+  void parseResolutionRule(const YamlNode& n, MapReader& r, SpecimenSpec& s) {
+    s.tissueRule = r.choice("resolution_rule", {"study", "tissue"}, false).value_or("study") == "tissue";
+    s.barkThickness = r.quantity("bark_thickness", dim::kLength, kNonNegative, 0.0);
+    s.referenceRadius = r.quantity("reference_radius", dim::kLength, kPositive, s.referenceRadius);
+    const char* tissueOnly[] = {"bark_thickness", "reference_radius"};
+    for (const char* key : tissueOnly)
+      if (!s.tissueRule && n.find(key) != nullptr)
+        m_problems.addValue(*n.find(key), std::string("specimen.") + key, "is read only with resolution_rule: tissue");
+    if (!s.tissueRule) return;
+    const double thickness = s.barkThickness > 0.0 ? s.barkThickness : 2.0 * s.referenceRadius;
+    if (thickness < 2.0 * s.sphereRadius * (1.0 - 1e-9)) {
+      const std::string rule = "must be at least 2 x sphere_radius (one ring of bark spheres)";
+      if (const YamlNode* v = n.find("bark_thickness")) m_problems.addValue(*v, "specimen.bark_thickness", rule);
+      else m_problems.add(n, "specimen.bark_thickness", "(default 2 x reference_radius) " + rule);
+    }
+    const char* zeroKeys[] = {"bark_columns", "pith_outer_ring_count"};
+    for (const char* key : zeroKeys)
+      if (const YamlNode* v = n.find(key); v != nullptr && !(v->kind == Kind::Scalar && v->scalar == "0"))
+        m_problems.addValue(*v, std::string("specimen.") + key, "must be 0 with resolution_rule: tissue (as many as fit)");
   }
 
   void parseBondTypes(const YamlNode* n) {

@@ -4,4 +4,5 @@ target_sources(agridem_dem PRIVATE
   ${CMAKE_CURRENT_LIST_DIR}/bond_general.cpp
   ${CMAKE_CURRENT_LIST_DIR}/bond_stage.cpp
   ${CMAKE_CURRENT_LIST_DIR}/specimen.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/specimen_tissue.cpp
 )

@@ -8,6 +8,7 @@
 #include <sstream>
 #include <vector>
 
+#include "dem/specimen_tissue.h"
 #include "dem/templates.h"
 
 namespace dem {
@@ -67,8 +68,22 @@ InternodeModel buildInternode(const InternodeDef& in) {
   if (!(L >= 3.0 * r) || !std::isfinite(L)) fail("length", L, "must be finite and hold at least one bark clump (>= 3 r)");
   const double s = in.clumpSpacing > 0.0 ? in.clumpSpacing : r;
   if (!(s < 2.0 * r)) fail("clumpSpacing", s, "must be < 2 r (the two spheres of a clump overlap)");
-  const double barkRadius = 0.5 * D - r;             // centres of the bark spheres
-  const double pithOuter = barkRadius - 2.0 * r;     // centres of the outer pith ring
+  // Bark rings (centre radii, outer first): the study's one ring at the outer surface, or the
+  // tissue rule's rings filling the bark thickness (dem/specimen_tissue.h).
+  const bool tissueRule = in.resolutionRule == ResolutionRule::Tissue;
+  const double barkThickness = in.barkThickness > 0.0 ? in.barkThickness : 2.0 * in.referenceRadius;
+  std::vector<double> ringRadii{0.5 * D - r};
+  if (tissueRule) {
+    if (!(in.referenceRadius > 0.0) || !std::isfinite(in.referenceRadius))
+      fail("referenceRadius", in.referenceRadius, "must be finite and > 0 m");
+    if (!(barkThickness >= 2.0 * r * (1.0 - 1e-9)) || !std::isfinite(barkThickness))
+      fail("barkThickness", barkThickness, "must be finite and >= 2 r (one ring of spheres)");
+    if (in.barkColumns != 0) fail("barkColumns", in.barkColumns, "must be 0 under the tissue rule (each ring gets as many as fit)");
+    if (in.pithOuterRingCount != 0)
+      fail("pithOuterRingCount", in.pithOuterRingCount, "must be 0 under the tissue rule (as many as fit)");
+    ringRadii = specimen_detail::barkRingRadii(0.5 * D, barkThickness, r);
+  }
+  const double pithOuter = ringRadii.back() - 2.0 * r;  // centres of the outer pith ring
   if (!(pithOuter >= 0.0) || !std::isfinite(D)) fail("diameter", D, "must be >= 6 r (a bark ring and a pith sphere)");
   const double pitch = s + 2.0 * r;                  // clumps end to end along a column
   const double halfClump = 0.5 * s + r;
@@ -76,16 +91,22 @@ InternodeModel buildInternode(const InternodeDef& in) {
   if (!(layerPitch >= 2.0 * r)) fail("pithLayerPitch", layerPitch, "must be >= 2 r (layers must not overlap)");
 
   // Bark columns: as many as fit without overlap, counting the zip offset of the P2 columns.
-  int columns = in.barkColumns;
-  if (columns == 0) {
-    const double axial = minAxialOffset(s, pitch);
-    const double chord = std::sqrt(std::max(4.0 * r * r - axial * axial, 0.0));
-    const double ratio = chord / (2.0 * barkRadius);
-    columns = ratio >= 1.0 ? 2 : static_cast<int>(std::floor(M_PI / std::asin(ratio) + 1e-9));
-    columns -= columns % 2;
-    columns = std::max(columns, 2);
-  }
-  if (columns < 2 || columns % 2 != 0) fail("barkColumns", columns, "must be even and >= 2 (P1 and P2 columns alternate)");
+  auto columnsAt = [&](double ringRadius) {
+    int n = in.barkColumns;
+    if (n == 0) {
+      const double axial = minAxialOffset(s, pitch);
+      const double chord = std::sqrt(std::max(4.0 * r * r - axial * axial, 0.0));
+      const double ratio = chord / (2.0 * ringRadius);
+      n = ratio >= 1.0 ? 2 : static_cast<int>(std::floor(M_PI / std::asin(ratio) + 1e-9));
+      n -= n % 2;
+      n = std::max(n, 2);
+    }
+    if (n < 2 || n % 2 != 0) fail("barkColumns", n, "must be even and >= 2 (P1 and P2 columns alternate)");
+    return n;
+  };
+  std::vector<int> ringColumns;
+  for (double rho : ringRadii) ringColumns.push_back(columnsAt(rho));
+  const int columns = ringColumns.front();
 
   InternodeModel model;
   WorldDef& w = model.fragment;
@@ -117,13 +138,18 @@ InternodeModel buildInternode(const InternodeDef& in) {
     ++model.particleCounts[templateIndex];
   };
 
-  // Bark: column j at angle 2 pi j / n from +y; P1 on even j, P2 (shifted by pitch/2) on odd j.
-  for (int j = 0; j < columns; ++j) {
-    const double angle = 2.0 * M_PI * j / columns;
-    const double y = barkRadius * std::cos(angle), z = barkRadius * std::sin(angle);
-    const bool isP1 = j % 2 == 0;
-    for (double x = halfClump + (isP1 ? 0.0 : 0.5 * pitch); x + halfClump <= L * (1.0 + 1e-12); x += pitch)
-      addParticle(isP1 ? 0 : 1, Vec3(x, y, z));
+  // Bark, ring by ring (outer first): column j at angle 2 pi j / n from +y; P1 on even j, P2
+  // (shifted by pitch/2) on odd j.
+  for (size_t ring = 0; ring < ringRadii.size(); ++ring) {
+    const double rho = ringRadii[ring];
+    const int n = ringColumns[ring];
+    for (int j = 0; j < n; ++j) {
+      const double angle = 2.0 * M_PI * j / n;
+      const double y = rho * std::cos(angle), z = rho * std::sin(angle);
+      const bool isP1 = j % 2 == 0;
+      for (double x = halfClump + (isP1 ? 0.0 : 0.5 * pitch); x + halfClump <= L * (1.0 + 1e-12); x += pitch)
+        addParticle(isP1 ? 0 : 1, Vec3(x, y, z));
+    }
   }
   // Pith layers: concentric rings from the outer one (touching the bark) inwards.
   std::vector<std::pair<double, int>> rings;  // (radius, count)
@@ -149,6 +175,9 @@ InternodeModel buildInternode(const InternodeDef& in) {
     }
   }
   model.barkColumns = columns;
+  model.barkRings = static_cast<int>(ringRadii.size());
+  model.barkColumnsPerRing = ringColumns;
+  model.barkRingRadii = ringRadii;
   model.pithLayers = layers;
   model.pithPerLayer = perLayer;
 
@@ -159,9 +188,13 @@ InternodeModel buildInternode(const InternodeDef& in) {
   for (int i = 0; i < sphereCount; ++i) firstSphere[ownerOf[i] + 1] = i + 1;
   for (int p = 0; p < particleCount; ++p) firstSphere[p + 1] = std::max(firstSphere[p + 1], firstSphere[p]);
   const double tolerance = in.bondGapTolerance * r;
+  // Two particles farther apart along x than this have no spheres within the tolerance
+  // (sphere centres at most s/2 from the particle's centre); skipping them keeps the order.
+  const double reach = (s + 2.0 * r + tolerance) * (1.0 + 1e-9);
   model.minUnbondedGap = 1e300;
   for (int a = 0; a < particleCount; ++a) {
     for (int b = a + 1; b < particleCount; ++b) {
+      if (std::abs(w.particles[b].position.x() - w.particles[a].position.x()) > reach) continue;
       double best = 1e300;
       int bestA = -1, bestB = -1;
       for (int i = firstSphere[a]; i < firstSphere[a + 1]; ++i)
@@ -187,21 +220,70 @@ InternodeModel buildInternode(const InternodeDef& in) {
   };
   for (const BondDef& b : w.bonds) ++model.bondCounts[ruleType(w.particles[b.particleA].templateIndex, w.particles[b.particleB].templateIndex)];
 
-  // Mass of the model (union of the clump spheres), optional density scaling.
-  double mass = 0.0;
+  // Every particle has a bond?
   {
+    std::vector<char> bonded(static_cast<size_t>(particleCount), 0);
+    for (const BondDef& b : w.bonds) bonded[static_cast<size_t>(b.particleA)] = bonded[static_cast<size_t>(b.particleB)] = 1;
+    model.unbondedParticles = static_cast<int>(std::count(bonded.begin(), bonded.end(), 0));
+  }
+  // The bonds as bars (sphere centre to sphere centre) with the multipliers of `types`.
+  auto bondBars = [&](const std::vector<BondTypeDef>& types) {
+    std::vector<specimen_detail::BondBar> bars;
+    for (const BondDef& b : w.bonds) {
+      const int type = ruleType(w.particles[b.particleA].templateIndex, w.particles[b.particleB].templateIndex);
+      const BondTypeDef& t = types[static_cast<size_t>(type)];
+      bars.push_back({centres[firstSphere[b.particleA] + b.sphereA], centres[firstSphere[b.particleB] + b.sphereB], type,
+                      t.radiusMultiplier * r, t.youngsModulus});
+    }
+    return bars;
+  };
+  // Mass per material of the model (union of the clump spheres) at the density given.
+  auto materialMasses = [&]() {
     const double barkMass = computeTemplateProperties(w.templates[0], w.materials[0].density).mass;
     const double pithMass = computeTemplateProperties(w.templates[2], w.materials[1].density).mass;
-    mass = barkMass * (model.particleCounts[0] + model.particleCounts[1]) +
-           pithMass * (model.particleCounts[2] + model.particleCounts[3]);
+    return std::array<double, 2>{barkMass * (model.particleCounts[0] + model.particleCounts[1]),
+                                 pithMass * (model.particleCounts[2] + model.particleCounts[3])};
+  };
+  if (tissueRule) {
+    // The tissue as the study's layout has it at referenceRadius (same D, L, tolerance,
+    // clump spacing and layer pitch in units of r); each bond type's multiplier scaled so
+    // that its measure equals the reference's (section area for the axial types 0 and 2,
+    // volume for the others), each material's density so that its mass does. At
+    // r = referenceRadius every ratio is exactly 1.
+    InternodeDef ref = in;
+    ref.resolutionRule = ResolutionRule::Study;
+    ref.sphereRadius = in.referenceRadius;
+    ref.clumpSpacing = in.clumpSpacing * (in.referenceRadius / r);
+    ref.pithLayerPitch = in.pithLayerPitch * (in.referenceRadius / r);
+    ref.targetMass = 0.0;
+    const InternodeModel reference = buildInternode(ref);
+    const std::vector<specimen_detail::BondBar> bars = bondBars(w.bondTypes);
+    const specimen_detail::SectionMeans own = specimen_detail::meanSections(bars, L);
+    const std::array<double, 5> volume = specimen_detail::bondVolumes(bars);
+    for (size_t k = 0; k < 5; ++k) {
+      const bool axial = k == 0 || k == 2;
+      const double target = axial ? reference.tissue.meanSectionArea[k] : reference.tissue.bondVolume[k];
+      const double built = axial ? own.area[k] : volume[k];
+      if (built > 0.0 && target > 0.0) w.bondTypes[k].radiusMultiplier *= std::sqrt(target / built);
+    }
+    const std::array<double, 2> own_mass = materialMasses();
+    for (size_t k = 0; k < 2; ++k) w.materials[k].density *= reference.tissue.materialMass[k] / own_mass[k];
   }
-  model.densityUsed = in.density;
+  for (size_t k = 0; k < 5; ++k) model.radiusMultipliers[k] = w.bondTypes[k].radiusMultiplier;
+  double mass = 0.0;
+  {
+    const std::array<double, 2> m = materialMasses();
+    mass = m[0] + m[1];
+  }
+  model.densityUsed = w.materials[0].density;
   if (in.targetMass > 0.0) {
     const double scale = in.targetMass / mass;
     model.densityUsed = in.density * scale;
     for (MaterialDef& m : w.materials) m.density *= scale;
     mass *= scale;
   }
+  model.densities = {w.materials[0].density, w.materials[1].density};
+  model.tissue.materialMass = materialMasses();
   model.modelMass = mass;
   model.realMass = in.realMass;
 
@@ -235,6 +317,38 @@ InternodeModel buildInternode(const InternodeDef& in) {
   }
   model.solidSecondMoment = M_PI * D * D * D * D / 64.0;
 
+  // The tissue's figures (closed forms) and the built model's beside them.
+  {
+    TissueFigures& f = model.tissue;
+    const double Ro = 0.5 * D, Ri = Ro - barkThickness;
+    f.barkThickness = barkThickness;
+    f.barkArea = M_PI * (Ro * Ro - Ri * Ri);
+    f.pithArea = M_PI * Ri * Ri;
+    f.barkSecondMoment = 0.25 * M_PI * (Ro * Ro * Ro * Ro - Ri * Ri * Ri * Ri);
+    f.pithSecondMoment = 0.25 * M_PI * Ri * Ri * Ri * Ri;
+    double barkMin = 1e300, barkMax = 0.0, pithMax = 0.0;
+    for (int i = 0; i < sphereCount; ++i) {
+      const double rho = std::hypot(centres[i].y(), centres[i].z());
+      if (w.particles[ownerOf[i]].templateIndex < 2) {
+        barkMin = std::min(barkMin, rho - r);
+        barkMax = std::max(barkMax, rho + r);
+      } else {
+        pithMax = std::max(pithMax, rho + r);
+      }
+    }
+    f.builtBarkArea = M_PI * (barkMax * barkMax - barkMin * barkMin);
+    f.builtPithArea = M_PI * pithMax * pithMax;
+    const std::vector<specimen_detail::BondBar> bars = bondBars(w.bondTypes);
+    const specimen_detail::SectionMeans means = specimen_detail::meanSections(bars, L);
+    f.meanSectionArea = means.area;
+    f.bondVolume = specimen_detail::bondVolumes(bars);
+    f.barkAreaFactor = f.meanSectionArea[0] / f.barkArea;
+    f.pithAreaFactor = f.meanSectionArea[2] / f.pithArea;
+    f.bendingStiffness = w.bondTypes[0].youngsModulus * f.barkAreaFactor * f.barkSecondMoment +
+                         w.bondTypes[2].youngsModulus * f.pithAreaFactor * f.pithSecondMoment;
+    f.meanSectionBendingStiffness = means.bendingStiffness;
+  }
+
   // Report.
   std::ostringstream t;
   t << std::setprecision(5);
@@ -254,6 +368,22 @@ InternodeModel buildInternode(const InternodeDef& in) {
     << " m^4 (solid pi D^4/64 = " << model.solidSecondMoment << " m^4, ratio "
     << model.sectionSecondMoment / model.solidSecondMoment << "), EI = " << model.sectionBendingStiffness << " N m^2\n";
   t << "smallest gap of unbonded spheres: " << model.minUnbondedGap * 1e3 << " mm\n";
+  if (tissueRule) {
+    const TissueFigures& f = model.tissue;
+    t << "tissue rule (reference r = " << in.referenceRadius * 1e3 << " mm): bark " << f.barkThickness * 1e3 << " mm thick in "
+      << model.barkRings << " ring(s) of";
+    for (int n : ringColumns) t << " " << n;
+    t << " columns; " << model.unbondedParticles << " particles without a bond\n";
+    t << "tissue areas: bark " << f.barkArea * 1e6 << " mm^2 (built " << f.builtBarkArea * 1e6 << "), pith "
+      << f.pithArea * 1e6 << " mm^2 (built " << f.builtPithArea * 1e6 << "); bonds' section area: bark axial "
+      << f.meanSectionArea[0] * 1e6 << " mm^2 (factor " << f.barkAreaFactor << "), pith axial " << f.meanSectionArea[2] * 1e6
+      << " mm^2 (factor " << f.pithAreaFactor << ")\n";
+    t << "radius multipliers:";
+    for (size_t k = 0; k < 5; ++k) t << (k ? ", " : " ") << w.bondTypes[k].name << " " << model.radiusMultipliers[k];
+    t << "; densities: bark " << model.densities[0] << ", pith " << model.densities[1] << " kg/m^3\n";
+    t << "EI: tissue " << f.bendingStiffness << " N m^2, bonds' mean over sections " << f.meanSectionBendingStiffness
+      << " N m^2 (ratio " << f.meanSectionBendingStiffness / f.bendingStiffness << ")\n";
+  }
   model.report = t.str();
   return model;
 }

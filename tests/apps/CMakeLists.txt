@@ -2,6 +2,7 @@
 # smoke test over every file in scenarios/, and a new cutter against the study's blade.
 agridem_add_test(apps_units_test SOURCES units_test.cpp LIBS agridem_io)
 agridem_add_test(apps_scenario_yaml_test SOURCES scenario_yaml_test.cpp LIBS agridem_io)
+agridem_add_test(apps_specimen_resolution_test SOURCES specimen_resolution_test.cpp LIBS agridem_io)
 agridem_add_test(apps_output_test SOURCES output_test.cpp LIBS agridem_io)
 agridem_add_test(apps_smoke_test SOURCES smoke_test.cpp LIBS agridem_io)
 # The domain: solver.domain, the default box, removals counted, the stop (a few seconds).

@@ -2,6 +2,7 @@
 list(APPEND AGRIDEM_DEM_TEST_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/bonds_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/specimen_test.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/specimen_tissue_test.cpp
 )
 # The 100 000-step internode at rest takes about 20 s: its own target, label "slow".
 agridem_add_test(dem_bonds_slow_tests
