@@ -296,7 +296,7 @@ class ScenarioParser {
         m_problems.addValue(*n.find(key), std::string("specimen.") + key, "is read only with resolution_rule: tissue");
     if (!s.tissueRule) return;
     const double thickness = s.barkThickness > 0.0 ? s.barkThickness : 2.0 * s.referenceRadius;
-    if (thickness < 2.0 * s.sphereRadius * (1.0 - 1e-9)) {
+    if (thickness < 2.0 * s.sphereRadius * (1.0 - 0.01)) {  // as dem/specimen_tissue.cpp
       const std::string rule = "must be at least 2 x sphere_radius (one ring of bark spheres)";
       if (const YamlNode* v = n.find("bark_thickness")) m_problems.addValue(*v, "specimen.bark_thickness", rule);
       else m_problems.add(n, "specimen.bark_thickness", "(default 2 x reference_radius) " + rule);

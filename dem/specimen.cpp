@@ -76,7 +76,7 @@ InternodeModel buildInternode(const InternodeDef& in) {
   if (tissueRule) {
     if (!(in.referenceRadius > 0.0) || !std::isfinite(in.referenceRadius))
       fail("referenceRadius", in.referenceRadius, "must be finite and > 0 m");
-    if (!(barkThickness >= 2.0 * r * (1.0 - 1e-9)) || !std::isfinite(barkThickness))
+    if (!(barkThickness >= 2.0 * r * (1.0 - 0.01)) || !std::isfinite(barkThickness))
       fail("barkThickness", barkThickness, "must be finite and >= 2 r (one ring of spheres)");
     if (in.barkColumns != 0) fail("barkColumns", in.barkColumns, "must be 0 under the tissue rule (each ring gets as many as fit)");
     if (in.pithOuterRingCount != 0)

@@ -9,8 +9,10 @@
 namespace dem::specimen_detail {
 
 std::vector<double> barkRingRadii(double outerRadius, double thickness, double r) {
-  // 1e-9: a thickness of exactly 2 r (the study) is one ring despite rounding.
-  const int n = std::max(1, static_cast<int>(std::floor(thickness / (2.0 * r) + 1e-9)));
+  // + 0.01: rings may lie up to 1 % of a sphere diameter closer than touching (bonded, the
+  // overlap at most 0.02 r), so that radii written to three digits (1.29 mm, 0.86 mm: 1.997
+  // and 2.996 rings of the study's 5.15 mm) get the rings of 1/2 and 1/3 of the study's r.
+  const int n = std::max(1, static_cast<int>(std::floor(thickness / (2.0 * r) + 0.01)));
   std::vector<double> radii;
   for (int k = 0; k < n; ++k) radii.push_back(outerRadius - thickness * (k + 0.5) / n);
   return radii;

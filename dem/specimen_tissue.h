@@ -11,7 +11,7 @@
 namespace dem::specimen_detail {
 
 /// Centre radii of the bark rings, outer first (unit: m): as many rings n as fit radially
-/// without overlap, n = floor(thickness / 2r) (at least 1), each at the middle of one of n
+/// without overlap, n = floor(thickness / 2r + 0.01) (at least 1), each at the middle of one of n
 /// equal sub-annuli of the bark: rho_k = outerRadius - thickness (k + 1/2) / n.
 std::vector<double> barkRingRadii(double outerRadius, double thickness, double r);
 

@@ -63,7 +63,9 @@ TEST_P(SpecimenTissueAtRadius, MatchesTheTissuesClosedForms) {
   // Closed forms of the tissue: the annulus and the disc.
   EXPECT_NEAR(f.barkArea, M_PI * (Ro * Ro - Ri * Ri), 1e-15);
   EXPECT_NEAR(f.pithArea, M_PI * Ri * Ri, 1e-15);
-  EXPECT_EQ(m.barkRings, static_cast<int>(std::floor(1.0 / h + 1e-9)));
+  EXPECT_EQ(m.barkRings, static_cast<int>(std::floor(1.0 / h + 0.01)));
+  // Radii as written to three digits give the same rings.
+  EXPECT_EQ(buildTissue(std::round(r * 1e5) * 1e-5).barkRings, m.barkRings);
   // No overlaps, every particle bonded.
   EXPECT_GE(m.minUnbondedGap, 0.0);
   EXPECT_EQ(m.unbondedParticles, 0);

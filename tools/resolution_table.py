@@ -1,0 +1,149 @@
+#!/usr/bin/env python3
+"""The convergence table of docs/validation.md from `agridem sweep` results over the sphere radius.
+
+    /usr/bin/python3 tools/resolution_table.py RESULTS_DIR [RESULTS_DIR ...] [--markdown]
+
+RESULTS_DIR is the -o folder of `agridem sweep studies/resolution_<test>_sweep.yaml` (or any
+sweep that varies specimen.sphere_radius): its results.csv and cases/<n>/ folders. One row per
+case: the radius, the particle and bond counts, the run's time step and wall time, and by test
+  cut:         cutting work by the study's method (trapezoid rule on the cutting-force curve,
+               x 3.47 m/s) over the run, while the blade edge crosses the stalk (edge x <= D/2)
+               and after (the phases of tools/validation_stats.py cut), the peak force, the
+               peak while crossing, bonds broken;
+  bending:     peak force and the tool travel at the peak;
+  compression: force at 30 % and at 75 % deflection.
+The test is read from each case's summary.json (the figures it has). --edge and --diameter as
+in tools/validation_stats.py. Needs Debian's python3-h5py and python3-numpy.
+"""
+
+import argparse
+import csv
+import glob
+import json
+import os
+import sys
+
+# A python3 without these modules starts the script again under Debian's, or says what to install.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "python"))
+from agridem._modules import run_with_modules  # noqa: E402  (standard library only)
+
+run_with_modules(("h5py", "numpy"), __file__, sys.argv[1:])
+
+import h5py  # noqa: E402
+import numpy as np  # noqa: E402
+
+STUDY_SPEED = 3.47  # m/s, the study's impact speed (model.md §7)
+RADIUS_COLUMN = "specimen.sphere_radius [m]"
+
+
+def rotate(q, v):
+    w, u = q[0], np.asarray(q[1:])
+    return v + 2 * np.cross(u, np.cross(u, v) + w * v)
+
+
+def cut_phases(case_dir, edge, half):
+    """(whole, crossing, after) work in J and the peak force while crossing in N, or None."""
+    curves = sorted(glob.glob(os.path.join(case_dir, "*_curve.csv")))
+    h5s = sorted(glob.glob(os.path.join(case_dir, "*.h5")))
+    if not curves or not h5s:
+        return None
+    a = np.loadtxt(curves[0], delimiter=",", skiprows=1, ndmin=2)
+    t, f = a[:, 0], a[:, 1]
+    with h5py.File(h5s[0], "r") as h:
+        if "/series/bodies/arm/orientation" not in h:
+            return None
+        st = h["/series/time"][()]
+        q = h["/series/bodies/arm/orientation"][()]
+        p = h["/series/bodies/arm/position"][()]
+    ex = np.array([p[k][0] + rotate(q[k], edge)[0] for k in range(len(st))])
+    crossing = np.interp(t, st, ex) <= half
+
+    def work(mask):
+        return float(np.trapz(f[mask], t[mask]) * STUDY_SPEED) if mask.sum() > 1 else 0.0
+
+    peak_crossing = float(np.max(np.where(crossing, f, -np.inf))) if crossing.any() else float("nan")
+    return work(t >= 0), work(crossing), work(~crossing), peak_crossing
+
+
+def fmt(v, digits=3):
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return "-"
+    if isinstance(v, int):
+        return str(v)
+    return f"{v:.{digits}g}" if abs(v) < 1e4 else f"{v:.0f}"
+
+
+def rows_of(results_dir, edge, half):
+    with open(os.path.join(results_dir, "results.csv"), newline="") as fh:
+        table = list(csv.DictReader(fh))
+    width = len(str(len(table)))
+    out = []
+    for row in table:
+        case_dir = os.path.join(results_dir, "cases", str(row["case"]).zfill(width))
+        path = os.path.join(case_dir, "summary.json")
+        if not os.path.exists(path):
+            out.append({"r_mm": float(row[RADIUS_COLUMN]) * 1e3, "status": row.get("status", "no summary")})
+            continue
+        with open(path) as fh:
+            s = json.load(fh)
+        r = {"r_mm": float(row[RADIUS_COLUMN]) * 1e3, "status": s.get("status"), "particles": s.get("particle_count"),
+             "bonds": s.get("bond_count"), "dt_us": s.get("time_step_s", float("nan")) * 1e6, "steps": s.get("steps"),
+             "wall_s": float(row.get("wall_time_s") or s.get("wall_time_s") or "nan"), "broken": s.get("bonds_broken")}
+        if "cutting_work_trapezoid_J" in s:
+            r["kind"] = "cut"
+            r["work_J"] = s["cutting_work_trapezoid_J"]
+            r["peak_N"] = s.get("peak_cutting_force_N")
+            phases = cut_phases(case_dir, edge, half)
+            if phases:
+                r["crossing_J"], r["after_J"], r["peak_crossing_N"] = phases[1], phases[2], phases[3]
+        elif "displacement_at_peak_m" in s:
+            r["kind"] = "bending"
+            r["peak_N"] = s.get("peak_force_N")
+            r["at_peak_mm"] = (s.get("displacement_at_peak_m") or float("nan")) * 1e3
+        elif "force_at_30pct_N" in s:
+            r["kind"] = "compression"
+            r["f30_N"] = s.get("force_at_30pct_N")
+            r["f75_N"] = s.get("force_at_75pct_N")
+        out.append(r)
+    return out
+
+
+COLUMNS = {
+    "cut": [("work_J", "cut work (J)"), ("crossing_J", "crossing (J)"), ("after_J", "after (J)"),
+            ("peak_N", "peak (N)"), ("peak_crossing_N", "peak crossing (N)"), ("broken", "bonds broken")],
+    "bending": [("peak_N", "peak (N)"), ("at_peak_mm", "at peak (mm)"), ("broken", "bonds broken")],
+    "compression": [("f30_N", "F at 30 % (N)"), ("f75_N", "F at 75 % (N)"), ("broken", "bonds broken")],
+}
+COMMON = [("r_mm", "r (mm)"), ("particles", "particles"), ("bonds", "bonds"), ("dt_us", "dt (us)"), ("steps", "steps")]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("dirs", nargs="+", help="sweep result folders")
+    ap.add_argument("--edge", default="0,0,-815", help="cut: the blade edge in the arm's frame, mm (x,y,z)")
+    ap.add_argument("--diameter", type=float, default=24.8, help="cut: the stalk's diameter, mm")
+    ap.add_argument("--markdown", action="store_true", help="a Markdown table")
+    a = ap.parse_args()
+    edge = np.array([float(v) for v in a.edge.split(",")]) * 1e-3
+    for d in a.dirs:
+        rows = rows_of(d, edge, 0.5 * a.diameter * 1e-3)
+        kind = next((r["kind"] for r in rows if "kind" in r), None)
+        cols = COMMON + COLUMNS.get(kind, []) + [("wall_s", "wall time (s)")]
+        print(f"{os.path.basename(os.path.normpath(d))} ({kind or 'no results'})")
+        cells = [[h for _, h in cols]] + [[r.get("status", "") if k == "status" else fmt(r.get(k)) for k, _ in cols] for r in rows]
+        if a.markdown:
+            for i, c in enumerate(cells):
+                print("| " + " | ".join(c) + " |")
+                if i == 0:
+                    print("|" + "---|" * len(c))
+        else:
+            w = [max(len(c[i]) for c in cells) for i in range(len(cols))]
+            for c in cells:
+                print("  ".join(v.rjust(w[i]) for i, v in enumerate(c)))
+        for r in rows:
+            if r.get("status") != "completed":
+                print(f"  r = {r['r_mm']:.5g} mm: {r.get('status')}")
+
+
+if __name__ == "__main__":
+    main()
