@@ -104,6 +104,7 @@ void buildInternode(const ScenarioDef& def, Prepared& out, std::vector<std::stri
   d.resolutionRule = s.tissueRule ? dem::ResolutionRule::Tissue : dem::ResolutionRule::Study;
   d.barkThickness = s.barkThickness;
   d.referenceRadius = s.referenceRadius;
+  d.layoutSeed = s.layoutSeed;
   const char* names[5] = {"bark_axial", "bark_tangential", "pith_axial", "pith_tangential", "pith_to_bark"};
   for (int i = 0; i < 5; ++i) {
     for (const BondTypeSpec& b : def.bondTypes) {

@@ -100,6 +100,7 @@ struct SpecimenSpec {
   bool tissueRule = false;
   double barkThickness = 0.0;            ///< (unit: m); 0: 2 x referenceRadius
   double referenceRadius = 2.57623e-3;   ///< (unit: m)
+  unsigned layoutSeed = 0;               ///< > 0: the rings turned by seeded angles
   SourceRef ref;
 };
 

@@ -285,11 +285,12 @@ class ScenarioParser {
     r.finish();
   }
 
-  // specimen.resolution_rule and its keys (docs/scenarios.md, docs/specimen.md "Any resolution").
+  // specimen.resolution_rule and its keys, and layout_seed (docs/scenarios.md, docs/specimen.md "Any resolution").
   void parseResolutionRule(const YamlNode& n, MapReader& r, SpecimenSpec& s) {
     s.tissueRule = r.choice("resolution_rule", {"study", "tissue"}, false).value_or("study") == "tissue";
     s.barkThickness = r.quantity("bark_thickness", dim::kLength, kNonNegative, 0.0);
     s.referenceRadius = r.quantity("reference_radius", dim::kLength, kPositive, s.referenceRadius);
+    s.layoutSeed = static_cast<unsigned>(r.integer("layout_seed", 0, 4294967295LL, false).value_or(0));
     const char* tissueOnly[] = {"bark_thickness", "reference_radius"};
     for (const char* key : tissueOnly)
       if (!s.tissueRule && n.find(key) != nullptr)

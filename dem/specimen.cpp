@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <iomanip>
+#include <random>
 #include <sstream>
 #include <vector>
 
@@ -138,13 +139,22 @@ InternodeModel buildInternode(const InternodeDef& in) {
     ++model.particleCounts[templateIndex];
   };
 
+  // Layout seed: the rings' angles (bark rings outer first, then the pith rings), uniform in
+  // one spacing, from std::mt19937_64, whose sequence the standard fixes (the same on every
+  // platform); the double from its top 53 bits.
+  std::mt19937_64 layoutDraw(in.layoutSeed);
+  auto drawAngle = [&](int count) {
+    return in.layoutSeed == 0 ? 0.0 : static_cast<double>(layoutDraw() >> 11) * 0x1.0p-53 * 2.0 * M_PI / count;
+  };
+  std::vector<double> barkPhase;
+  for (int n : ringColumns) barkPhase.push_back(drawAngle(n));
   // Bark, ring by ring (outer first): column j at angle 2 pi j / n from +y; P1 on even j, P2
   // (shifted by pitch/2) on odd j.
   for (size_t ring = 0; ring < ringRadii.size(); ++ring) {
     const double rho = ringRadii[ring];
     const int n = ringColumns[ring];
     for (int j = 0; j < n; ++j) {
-      const double angle = 2.0 * M_PI * j / n;
+      const double angle = 2.0 * M_PI * j / n + barkPhase[ring];
       const double y = rho * std::cos(angle), z = rho * std::sin(angle);
       const bool isP1 = j % 2 == 0;
       for (double x = halfClump + (isP1 ? 0.0 : 0.5 * pitch); x + halfClump <= L * (1.0 + 1e-12); x += pitch)
@@ -164,12 +174,15 @@ InternodeModel buildInternode(const InternodeDef& in) {
   }
   int perLayer = 0;
   for (const auto& ring : rings) perLayer += ring.second;
+  std::vector<double> pithPhase;
+  for (const auto& ring : rings) pithPhase.push_back(in.pithRingPhase + drawAngle(ring.second));
   int layers = 0;
   for (double x = r; x + r <= L * (1.0 + 1e-12); x += layerPitch, ++layers) {
     const int t = layers % 2 == 0 ? 2 : 3;
-    for (const auto& [rho, count] : rings) {
+    for (size_t ring = 0; ring < rings.size(); ++ring) {
+      const auto& [rho, count] = rings[ring];
       for (int k = 0; k < count; ++k) {
-        const double angle = in.pithRingPhase + 2.0 * M_PI * k / count;
+        const double angle = pithPhase[ring] + 2.0 * M_PI * k / count;
         addParticle(t, Vec3(x, rho * std::cos(angle), rho * std::sin(angle)));
       }
     }
@@ -256,6 +269,7 @@ InternodeModel buildInternode(const InternodeDef& in) {
     ref.clumpSpacing = in.clumpSpacing * (in.referenceRadius / r);
     ref.pithLayerPitch = in.pithLayerPitch * (in.referenceRadius / r);
     ref.targetMass = 0.0;
+    ref.layoutSeed = 0;
     const InternodeModel reference = buildInternode(ref);
     const std::vector<specimen_detail::BondBar> bars = bondBars(w.bondTypes);
     const specimen_detail::SectionMeans own = specimen_detail::meanSections(bars, L);

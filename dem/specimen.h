@@ -70,6 +70,10 @@ struct InternodeDef {
   double referenceRadius = 2.57623e-3;
   /// Tissue rule: the bark's thickness (unit: m); 0: 2 x referenceRadius, the study's 5.15 mm.
   double barkThickness = 0.0;
+  /// > 0: each bark ring and each pith ring turned about the axis by its own random angle
+  /// (within one column's or one sphere's spacing), drawn from this seed: layouts of the same
+  /// tissue for a spread of results. 0: the rings as laid (column 0 at +y).
+  uint64_t layoutSeed = 0;
 };
 
 /// The tissue's figures (closed forms) beside the built model's (docs/specimen.md). Bark: the

@@ -70,7 +70,7 @@ def fmt(v, digits=3):
         return "-"
     if isinstance(v, int):
         return str(v)
-    return f"{v:.{digits}g}" if abs(v) < 1e4 else f"{v:.0f}"
+    return f"{v:.{digits}g}" if abs(v) < 1e3 else f"{v:.0f}"
 
 
 def rows_of(results_dir, edge, half):

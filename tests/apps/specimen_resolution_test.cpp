@@ -61,6 +61,8 @@ TEST(SpecimenResolution, BadKeysAreReportedWithLineKeyValueAndRule) {
   EXPECT_EQ(problemsOf(charpyWith("  resolution_rule: tissue\n  sphere_radius: 1.3 mm\n  bark_columns: 12\n")),
             std::vector<std::string>{
                 "test.yaml:5: specimen.bark_columns = 12: must be 0 with resolution_rule: tissue (as many as fit)"});
+  EXPECT_EQ(problemsOf(charpyWith("  layout_seed: -1\n")),
+            std::vector<std::string>{"test.yaml:3: specimen.layout_seed = -1: must be in [0, 4294967295]"});
   EXPECT_EQ(problemsOf(charpyWith("  resolution_rule: tissue\n  reference_radius: -1 mm\n")),
             std::vector<std::string>{"test.yaml:4: specimen.reference_radius = -1 mm: must be > 0"});
 }

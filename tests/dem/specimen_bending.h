@@ -41,13 +41,16 @@ inline BendingResult fourPointBending(double h) {
   BendingResult out;
   out.particles = n;
 
-  // Load groups by the particles' x: ends (x < 12 mm, x > L - 12 mm) pushed along -y, inner
-  // bands (10 mm wide at L/2 +- 25 mm) along +y; each group's total is F/2, shared by mass
-  // so that no group accelerates its particles apart.
+  // Load groups of bark particles by their x: ends (x < 12 mm, x > L - 12 mm) pushed along -y,
+  // inner bands (10 mm wide at L/2 +- 25 mm) along +y; each group's total is F/2, shared by
+  // mass so that no group accelerates its particles apart. The pith is not loaded: pushed
+  // through its soft tangential bonds (compression strength 10 kPa, Table 5) it would break
+  // some of them at finer radii even in this linear range.
   const std::vector<Vec3> x0(world.positions().begin(), world.positions().end());
   std::vector<int> group(static_cast<size_t>(n), -1);  // 0 left end, 1 left inner, 2 right inner, 3 right end
   for (int i = 0; i < n; ++i) {
     const double x = x0[static_cast<size_t>(i)].x();
+    if (world.particleTemplate(i) >= 2) continue;  // bark only, as a rig presses the bark
     if (x < 12e-3) group[static_cast<size_t>(i)] = 0;
     else if (std::abs(x - (0.5 * L - 25e-3)) < 5e-3) group[static_cast<size_t>(i)] = 1;
     else if (std::abs(x - (0.5 * L + 25e-3)) < 5e-3) group[static_cast<size_t>(i)] = 2;

@@ -99,6 +99,41 @@ TEST_P(SpecimenTissueAtRadius, MatchesTheTissuesClosedForms) {
 
 INSTANTIATE_TEST_SUITE_P(Radii, SpecimenTissueAtRadius, ::testing::Values(1.0, 2.0 / 3.0, 0.5, 1.0 / 3.0));
 
+TEST(SpecimenTissue, LayoutSeedsTurnTheRingsOfTheSameTissue) {
+  const InternodeModel plain = buildTissue(0.5 * kStudyRadius);
+  std::vector<double> ei;
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    InternodeDef in;
+    in.resolutionRule = ResolutionRule::Tissue;
+    in.sphereRadius = 0.5 * kStudyRadius;
+    in.layoutSeed = seed;
+    const InternodeModel m = buildInternode(in);
+    const InternodeModel again = buildInternode(in);
+    // The same seed, the same layout; another seed, other positions, the same counts.
+    ASSERT_EQ(m.fragment.particles.size(), again.fragment.particles.size());
+    for (size_t i = 0; i < m.fragment.particles.size(); ++i)
+      ASSERT_EQ(m.fragment.particles[i].position, again.fragment.particles[i].position);
+    EXPECT_EQ(m.fragment.particles.size(), plain.fragment.particles.size());
+    // Every particle off the axis moves (the pith's centre spheres, on it, do not).
+    size_t moved = 0, offAxis = 0;
+    for (size_t i = 0; i < m.fragment.particles.size(); ++i) {
+      const Vec3& p = plain.fragment.particles[i].position;
+      if (std::hypot(p.y(), p.z()) < 1e-9) continue;
+      ++offAxis;
+      if ((m.fragment.particles[i].position - p).norm() > 1e-9) ++moved;
+    }
+    EXPECT_EQ(moved, offAxis);
+    EXPECT_GE(m.minUnbondedGap, 0.0);
+    EXPECT_EQ(m.unbondedParticles, 0);
+    EXPECT_NEAR(m.tissue.meanSectionArea[0], plain.tissue.meanSectionArea[0], 1e-9 * plain.tissue.meanSectionArea[0]);
+    ei.push_back(m.tissue.meanSectionBendingStiffness);
+    std::printf("layout seed %d: %zu bonds, EI %.5g N m^2\n", static_cast<int>(seed), m.fragment.bonds.size(),
+                m.tissue.meanSectionBendingStiffness);
+    EXPECT_NEAR(m.tissue.meanSectionBendingStiffness / m.tissue.bendingStiffness, 1.0, 0.03);
+  }
+  EXPECT_NE(ei[0], ei[1]);
+}
+
 TEST(SpecimenTissue, BadParametersAreRefusedWithTheirRule) {
   InternodeDef in;
   in.resolutionRule = ResolutionRule::Tissue;
