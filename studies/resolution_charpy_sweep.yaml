@@ -1,4 +1,5 @@
-# Convergence with the sphere radius: the Charpy cut (10 ms, the edge 5 mm past the stalk), at the study's radius and 2/3, 1/2, 1/3 of it.
+# Convergence with the sphere radius: the Charpy cut (10 ms, the edge 5 mm past the stalk), at
+# the study's radius and at 2/3, 1/2 and 1/3 of it (docs/validation.md §4).
 #   agridem sweep studies/resolution_charpy_sweep.yaml -o results/resolution_charpy --jobs 2
 #   /usr/bin/python3 tools/resolution_table.py results/resolution_charpy
 scenario: resolution_charpy.yaml

@@ -1,6 +1,6 @@
-# The convergence study's base (docs/validation.md, "Convergence with the sphere radius"):
-# side compression to 75 % (the scenario's own stop), with the internode built by the tissue rule (docs/specimen.md, "Any resolution")
-# so that the varied specimen.sphere_radius keeps the tissue's areas, EI, mass and strengths.
+# The convergence study's base (docs/validation.md §4): side compression to 75 % (the scenario's
+# own stop), with the internode built by the tissue rule (docs/specimen.md, "Any resolution") so
+# that the varied specimen.sphere_radius keeps the tissue's areas, EI, mass and strengths.
 # clump_spacing 0: r at every radius (the study's 2.57623 mm at its own radius).
 include: ../scenarios/side_compression.yaml
 specimen:
