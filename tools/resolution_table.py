@@ -4,8 +4,9 @@
     /usr/bin/python3 tools/resolution_table.py RESULTS_DIR [RESULTS_DIR ...] [--markdown]
 
 RESULTS_DIR is the -o folder of `agridem sweep studies/resolution_<test>_sweep.yaml` (or any
-sweep that varies specimen.sphere_radius): its results.csv and cases/<n>/ folders. One row per
-case: the radius, the particle and bond counts, the run's time step and wall time, and by test
+sweep that varies specimen.sphere_radius, and perhaps specimen.layout_seed: then the crossing's
+mean and spread over the layouts at each radius too): its results.csv and cases/<n>/ folders.
+One row per case: the radius (and layout seed), the particle and bond counts, the run's time step and wall time, and by test
   cut:         cutting work by the study's method (trapezoid rule on the cutting-force curve,
                x 3.47 m/s) over the run, while the blade edge crosses the stalk (edge x <= D/2)
                and after (the phases of tools/validation_stats.py cut), the peak force, the
@@ -34,6 +35,7 @@ import numpy as np  # noqa: E402
 
 STUDY_SPEED = 3.47  # m/s, the study's impact speed (model.md §7)
 RADIUS_COLUMN = "specimen.sphere_radius [m]"
+SEED_COLUMN = "specimen.layout_seed"
 
 
 def rotate(q, v):
@@ -86,7 +88,8 @@ def rows_of(results_dir, edge, half):
             continue
         with open(path) as fh:
             s = json.load(fh)
-        r = {"r_mm": float(row[RADIUS_COLUMN]) * 1e3, "status": s.get("status"), "particles": s.get("particle_count"),
+        r = {"r_mm": float(row[RADIUS_COLUMN]) * 1e3, "seed": int(row[SEED_COLUMN]) if SEED_COLUMN in row else None,
+             "status": s.get("status"), "particles": s.get("particle_count"),
              "bonds": s.get("bond_count"), "dt_us": s.get("time_step_s", float("nan")) * 1e6, "steps": s.get("steps"),
              "wall_s": float(row.get("wall_time_s") or s.get("wall_time_s") or "nan"), "broken": s.get("bonds_broken")}
         if "cutting_work_trapezoid_J" in s:
@@ -128,7 +131,8 @@ def main():
     for d in a.dirs:
         rows = rows_of(d, edge, 0.5 * a.diameter * 1e-3)
         kind = next((r["kind"] for r in rows if "kind" in r), None)
-        cols = COMMON + COLUMNS.get(kind, []) + [("wall_s", "wall time (s)")]
+        seeds = any(r.get("seed") is not None for r in rows)
+        cols = COMMON[:1] + ([("seed", "layout seed")] if seeds else []) + COMMON[1:] + COLUMNS.get(kind, []) + [("wall_s", "wall time (s)")]
         print(f"{os.path.basename(os.path.normpath(d))} ({kind or 'no results'})")
         cells = [[h for _, h in cols]] + [[r.get("status", "") if k == "status" else fmt(r.get(k)) for k, _ in cols] for r in rows]
         if a.markdown:
@@ -140,8 +144,15 @@ def main():
             w = [max(len(c[i]) for c in cells) for i in range(len(cols))]
             for c in cells:
                 print("  ".join(v.rjust(w[i]) for i, v in enumerate(c)))
+        if seeds and kind == "cut":
+            # The spread of layouts at each radius: mean and (max - min) of the crossing's work.
+            for radius in sorted({r["r_mm"] for r in rows}, reverse=True):
+                w = [r["crossing_J"] for r in rows if r["r_mm"] == radius and "crossing_J" in r]
+                if w:
+                    print(f"  r = {radius:.3g} mm: crossing {np.mean(w):.3f} J over {len(w)} layouts, "
+                          f"spread (max - min) {max(w) - min(w):.3f} J, standard deviation {np.std(w, ddof=1) if len(w) > 1 else 0:.3f} J")
         for r in rows:
-            if r.get("status") != "completed":
+            if not str(r.get("status", "")).startswith("completed"):
                 print(f"  r = {r['r_mm']:.5g} mm: {r.get('status')}")
 
 

@@ -1,0 +1,9 @@
+# The spread of layouts (specimen.layout_seed) of the cut with the serrated at two radii, for the
+# blades' comparison of docs/validation.md §4 (seed 0: the rings as laid).
+#   agridem sweep studies/resolution_seeds_serrated.yaml -o results/resolution_seeds_serrated --jobs 2
+#   /usr/bin/python3 tools/resolution_table.py results/resolution_seeds_serrated
+scenario: resolution_charpy_serrated.yaml
+vary:
+  specimen.sphere_radius: [2.57623 mm, 1.71749 mm]
+  specimen.layout_seed: [0, 1, 2, 3]
+design: {kind: grid}
