@@ -6,6 +6,7 @@ add_library(agridem_dem
   neighbor_grid.cpp
   contacts.cpp
   walls.cpp
+  wall_mass.cpp
   clump_integrator.cpp
   domain.cpp
   world_checkpoint.cpp

@@ -90,6 +90,15 @@ class World {
   /// effect in the next step; the wall is then at `pose` during that step's force evaluation.
   void setWallState(WallId wall, const Transform& pose, const Vec3& linearVelocity,
                     const Vec3& angularVelocity);
+  /// The wall's inertia for the damping of its contacts (WallMassModel; docs/dem.md, "Contact
+  /// law"), from the next step on, until changed. Throws std::invalid_argument (naming the wall,
+  /// the field and the value) if a number is not finite, inverseMass < 0 or inverseInertia is not
+  /// symmetric with non-negative diagonal; the wall keeps its model then.
+  void setWallMassModel(WallId wall, const WallMassModel& model);
+  /// Back to infinite mass (the default): the contact damps with the particle's mass alone.
+  void clearWallMassModel(WallId wall);
+  /// The wall's model, or nullptr when it has infinite mass.
+  const WallMassModel* wallMassModel(WallId wall) const;
   Transform wallPose(WallId wall) const;
   /// Force, torque about the wall frame origin, and power of the particles on the wall, last step.
   const WallWrench& wallWrench(WallId wall) const;

@@ -85,6 +85,20 @@ struct WallDef {
   Transform initialPose;                          ///< wall frame -> world at t = 0
 };
 
+/// The inertia a moving wall opposes to a contact, for the contact's damping mass (docs/dem.md,
+/// "Contact law"): an inverse mass model about a reference point c, world frame. The wall's
+/// effective mass at a contact point p along the unit normal n is
+///   m_w = 1 / (inverseMass + (r x n) . inverseInertia (r x n)),   r = p - c,
+/// and the contact damps with the reduced mass m_p m_w / (m_p + m_w). A free body: inverseMass
+/// = 1/M, c = its centre of mass, inverseInertia = R I^-1 R^T; a body on a hinge (axis a through
+/// h, moment I_a about it): inverseMass = 0, c = h, inverseInertia = a a^T / I_a. A wall without
+/// a model (the default; World::clearWallMassModel) has infinite mass: m* = m_p.
+struct WallMassModel {
+  double inverseMass = 0.0;              ///< w (unit: 1/kg); 0: the wall does not translate
+  Vec3 referencePoint = Vec3::Zero();    ///< c (unit: m, world)
+  Mat3 inverseInertia = Mat3::Zero();    ///< about c, world axes, symmetric (unit: 1/(kg m^2))
+};
+
 /// Bond law of a bond type (model.md §5; docs/bonds.md).
 enum class BondLaw : uint8_t {
   /// Timoshenko beam element between the two attachment points (Brown, Chen & Ooi 2014),

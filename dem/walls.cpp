@@ -25,6 +25,7 @@
 
 #include "dem/validate.h"
 #include "dem/parallel.h"
+#include "dem/wall_mass.h"
 #include "dem/world_state.h"
 
 namespace dem {
@@ -300,9 +301,15 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
       const double normalSpeed = relVel.dot(n);
       const Vec3 tangentialVelocity = relVel - normalSpeed * n;
 
-      // Wall: infinite radius and mass, so R* = r and m* = m of the particle.
+      // Wall: infinite radius, so R* = r; m* = m of the particle against a wall of infinite
+      // mass, the reduced mass with the wall's effective mass at the point along n when it has a
+      // mass model (dem/wall_mass.h; a clump counts with its whole mass, as in the pair stage).
       const MaterialPairParams& par = s.pairParams[s.sphereMaterial[i] * materialCount + wall.material];
-      hertzMindlin(par, radius, s.mass[o], contact.overlap, normalSpeed, tangentialVelocity, n, contact.shear,
+      DampingMass damping{s.mass[o], s.invMass[o]};
+      if (wall.hasMassModel) {
+        damping = reducedDampingMass(s.mass[o], s.invMass[o], wallInverseMassAt(wall.massModel, point, n));
+      }
+      hertzMindlin(par, radius, damping.mass, contact.overlap, normalSpeed, tangentialVelocity, n, contact.shear,
                    dt, allowAttractive, r);
       const Vec3 forceOnSphere = r.normalForce * n + r.tangentialForce;
       s.force[o] += forceOnSphere;
@@ -339,7 +346,7 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
       normalDamping += r.normalDampingLoss;
       tangentialDamping += r.tangentialDampingLoss;
       friction += r.frictionLoss;
-      maxStiffness = std::max(maxStiffness, r.normalStiffness * s.invMass[o]);
+      maxStiffness = std::max(maxStiffness, r.normalStiffness * damping.inverseMass);
       if (contact.overlap > kMaxOverlapRatio * radius) maxOverlapRatio = std::max(maxOverlapRatio, contact.overlap / radius);
       out.contacts.push_back(contact);
     }

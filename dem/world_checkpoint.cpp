@@ -21,7 +21,7 @@ namespace {
 
 constexpr char kMagic[8] = {'A', 'G', 'D', 'E', 'M', 'W', 'C', 'K'};
 /// Raised whenever visitState changes (a field added, removed or reordered).
-constexpr uint32_t kFormatVersion = 2;
+constexpr uint32_t kFormatVersion = 3;
 
 /// FNV-1a, 64 bits, of the payload: a corrupted file is refused instead of stepped.
 uint64_t checksum(const uint8_t* data, size_t size) {
@@ -110,6 +110,12 @@ template <class A>
 void io(A& a, Transform& t) {
   io(a, t.position);
   io(a, t.rotation);
+}
+template <class A>
+void io(A& a, WallMassModel& m) {
+  io(a, m.inverseMass);
+  io(a, m.referencePoint);
+  for (int k = 0; k < 9; ++k) io(a, m.inverseInertia.data()[k]);
 }
 template <class A>
 void io(A& a, WallWrench& w) {
@@ -241,6 +247,8 @@ void ioWall(A& a, WallState& w) {
   io(a, w.movedSinceBuild);
   io(a, w.wrench);
   io(a, w.work);
+  io(a, w.hasMassModel);
+  io(a, w.massModel);
 }
 
 /// Every field of WorldState that the step reads and does not rebuild from the definition, or

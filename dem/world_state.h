@@ -63,6 +63,8 @@ struct WallState {
   bool movedSinceBuild = true;                     ///< since the wall-list build (updateNeighborLists)
   WallWrench wrench;                               ///< last step
   double work = 0.0;                               ///< by the wall on the particles (unit: J)
+  bool hasMassModel = false;                       ///< false: infinite mass (dem/wall_mass.h)
+  WallMassModel massModel;                         ///< while hasMassModel (World::setWallMassModel)
 };
 
 /// Feature of a triangle that holds the closest point to a sphere centre.
