@@ -101,10 +101,19 @@ Simulation::Simulation(const SimulationDef& def) : m_machine((validateSimulation
     binding.body = body;
     binding.wall = dem::WallId{static_cast<int>(worldDef.walls.size()) - 1};
     binding.integration = integration[i];
+    binding.inertia = bodyInertia(m_machine, body, def.wallDampingMass);
     m_bindingOfBody[i] = static_cast<int>(m_bindings.size());
     m_bindings.push_back(binding);
   }
   m_world = std::make_unique<dem::World>(worldDef);
+  // A hinge's mass model is fixed (its pivot and axis do not move); a free body's follows its
+  // pose and is set with every placement of its wall (advance).
+  for (const WallBinding& binding : m_bindings) {
+    dem::WallMassModel model;
+    if (wallMassModelAt(binding.inertia, bodyState(m_machine, binding.body), model)) {
+      m_world->setWallMassModel(binding.wall, model);
+    }
+  }
   m_bindingStates.resize(m_bindings.size());
   m_machineStep = m_substeps * m_world->timeStep();
 }
@@ -184,8 +193,14 @@ uint32_t Simulation::advance() {
     for (size_t b = 0; b < bindingCount; ++b) {
       BindingState& st = m_bindingStates[b];
       if (m_machine.motionType(m_bindings[b].body) == machine::MotionType::Static) continue;
-      setWallState(*m_world, m_bindings[b].wall,
-                   s == n ? st.end : interpolateRigidMotion(st.start, st.end, h, static_cast<double>(s) / n));
+      const RigidState placed =
+          s == n ? st.end : interpolateRigidMotion(st.start, st.end, h, static_cast<double>(s) / n);
+      setWallState(*m_world, m_bindings[b].wall, placed);
+      if (m_bindings[b].inertia.kind == BodyInertia::Kind::Free) {
+        dem::WallMassModel model;
+        wallMassModelAt(m_bindings[b].inertia, placed, model);
+        m_world->setWallMassModel(m_bindings[b].wall, model);
+      }
     }
     t0 = Clock::now();
     status |= m_world->step();

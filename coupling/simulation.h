@@ -12,6 +12,8 @@
 //      once (it evaluates its forces at the end of its step, with the wall where the body is
 //      then), and the wall wrenches are summed
 //   5  the step-average of the wrench (force; torque about the centre of mass) is kept
+// With SimulationDef::wallDampingMass = Body each dynamic body's wall gets its mass model
+// (dem::WallMassModel: a hinge's at creation, a free body's with every placement in 4).
 // Between calls the DEM and the machine stand at the same time, with every wall exactly at
 // its body's pose.
 #pragma once
@@ -63,6 +65,10 @@ struct SimulationDef {
   /// n >= 1: DEM steps per machine step, H = n dt (sub-cycling; docs/coupling.md).
   int demStepsPerMachineStep = 1;
   WrenchPrediction wrenchPrediction = WrenchPrediction::Extrapolated;
+  /// The mass a dynamic body opposes to the damping of its wall's contacts: its effective mass
+  /// at the contact (Body, the default) or infinite (Infinite, EDEM's reading). Static and
+  /// kinematic bodies are infinitely heavy either way.
+  WallDampingMass wallDampingMass = WallDampingMass::Body;
 };
 
 /// Force and torque of the particles on one body (unit: N, N m; world frame; torque about the

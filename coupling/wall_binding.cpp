@@ -26,6 +26,50 @@ BodyIntegration bodyIntegration(const machine::BodyDef& def) {
   return BodyIntegration::SemiImplicitEuler;
 }
 
+BodyInertia bodyInertia(const machine::Machine& machine, machine::BodyIndex body, WallDampingMass damping) {
+  BodyInertia inertia;
+  if (damping == WallDampingMass::Infinite || machine.motionType(body) != machine::MotionType::Dynamic) {
+    return inertia;
+  }
+  const double hingeMoment = machine.hingeMomentOfInertia(body);
+  if (hingeMoment > 0.0) {
+    // Bullet-constraint hinges too: the constraint lets the body turn about the axis only.
+    inertia.kind = BodyInertia::Kind::Hinge;
+    inertia.hingePivot = machine.hingePivot(body);
+    inertia.hingeAxis = machine.hingeAxis(body);
+    inertia.hingeInverseMoment = 1.0 / hingeMoment;
+    return inertia;
+  }
+  // Free: the inertia about the COM in the body (principal) axes, R^T I_world R, is fixed.
+  inertia.kind = BodyInertia::Kind::Free;
+  inertia.inverseMass = 1.0 / machine.mass(body);
+  const dem::Mat3 r = toTransform(machine.bodyPose(body)).rotation.toRotationMatrix();
+  const dem::Mat3 inertiaBody = r.transpose() * machine.inertiaAboutComWorld(body) * r;
+  inertia.inverseInertiaBody = inertiaBody.inverse();
+  inertia.inverseInertiaBody = 0.5 * (inertia.inverseInertiaBody + inertia.inverseInertiaBody.transpose()).eval();
+  return inertia;
+}
+
+bool wallMassModelAt(const BodyInertia& inertia, const RigidState& state, dem::WallMassModel& out) {
+  switch (inertia.kind) {
+    case BodyInertia::Kind::Infinite: return false;
+    case BodyInertia::Kind::Hinge:
+      out.inverseMass = 0.0;
+      out.referencePoint = inertia.hingePivot;
+      out.inverseInertia = inertia.hingeInverseMoment * (inertia.hingeAxis * inertia.hingeAxis.transpose());
+      return true;
+    case BodyInertia::Kind::Free: {
+      const dem::Mat3 r = state.pose.rotation.normalized().toRotationMatrix();
+      out.inverseMass = inertia.inverseMass;
+      out.referencePoint = state.pose.position;
+      out.inverseInertia = r * inertia.inverseInertiaBody * r.transpose();
+      out.inverseInertia = 0.5 * (out.inverseInertia + out.inverseInertia.transpose()).eval();
+      return true;
+    }
+  }
+  return false;
+}
+
 dem::Transform toTransform(const machine::Pose& pose) {
   dem::Transform t;
   t.position = pose.position;

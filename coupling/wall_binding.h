@@ -35,18 +35,58 @@ enum class BodyIntegration {
 /// The integration a body of this definition gets from machine::Machine.
 BodyIntegration bodyIntegration(const machine::BodyDef& def);
 
-/// A machine body bound to a DEM wall. Plain data, owned by coupling::Simulation.
-struct WallBinding {
-  machine::BodyIndex body = -1;                          ///< index in the Machine
-  dem::WallId wall;                                      ///< the wall in the dem::World
-  BodyIntegration integration = BodyIntegration::Prescribed;  ///< from the body's BodyDef
-};
-
 /// Rigid motion of a frame at one instant.
 struct RigidState {
   dem::Transform pose;                                   ///< frame -> world
   dem::Vec3 linearVelocity = dem::Vec3::Zero();          ///< of the frame origin (unit: m/s, world)
   dem::Vec3 angularVelocity = dem::Vec3::Zero();         ///< (unit: rad/s, world)
+};
+
+/// What the normal (and tangential) dashpot of a contact between a particle and a bound body's
+/// wall takes for the body's mass (docs/coupling.md, "Restitution against a body of finite mass").
+enum class WallDampingMass {
+  /// The body's effective mass at the contact point along the normal (its mass and its inertia
+  /// about the hinge or the centre of mass): the restitution against a pendulum or a free body of
+  /// any mass is the one asked for. The default.
+  Body,
+  /// Infinite mass, the particle's mass alone (EDEM's reading, kept for comparison): against a
+  /// body of effective mass m_w the restitution comes out lower than asked for.
+  Infinite,
+};
+
+/// A bound body's inertia as its wall's contacts see it, fixed at creation (bodyInertia); the
+/// dem::WallMassModel of each instant follows from it and the body's pose (wallMassModelAt).
+struct BodyInertia {
+  enum class Kind {
+    Infinite,  ///< static and kinematic bodies, or WallDampingMass::Infinite: no model
+    Hinge,     ///< dynamic on a hinge: turns about the fixed axis only
+    Free,      ///< dynamic, free: translates and turns
+  };
+  Kind kind = Kind::Infinite;
+  double inverseMass = 0.0;                           ///< Free: 1/M (unit: 1/kg)
+  dem::Mat3 inverseInertiaBody = dem::Mat3::Zero();   ///< Free: I^-1 about the COM, body axes (unit: 1/(kg m^2))
+  dem::Vec3 hingePivot = dem::Vec3::Zero();           ///< Hinge: a point on the axis (unit: m, world)
+  dem::Vec3 hingeAxis = dem::Vec3::Zero();            ///< Hinge: unit axis (world)
+  double hingeInverseMoment = 0.0;                    ///< Hinge: 1/I_a about the axis (unit: 1/(kg m^2))
+};
+
+/// The inertia of `body` for its wall's contacts: Infinite for static and kinematic bodies and
+/// for WallDampingMass::Infinite; otherwise the hinge's axis, pivot and moment, or the free
+/// body's mass and inverse inertia in its principal (body) axes.
+BodyInertia bodyInertia(const machine::Machine& machine, machine::BodyIndex body, WallDampingMass damping);
+
+/// The wall's mass model with the body frame at `state.pose` (dem/types.h, WallMassModel):
+/// Hinge: inverseMass 0, reference point the pivot, inverse inertia a a^T / I_a. Free:
+/// inverseMass 1/M, reference point the centre of mass (the body frame's origin), inverse
+/// inertia R I^-1 R^T (R: the body frame's rotation). Kind::Infinite has no model (false).
+bool wallMassModelAt(const BodyInertia& inertia, const RigidState& state, dem::WallMassModel& out);
+
+/// A machine body bound to a DEM wall. Plain data, owned by coupling::Simulation.
+struct WallBinding {
+  machine::BodyIndex body = -1;                          ///< index in the Machine
+  dem::WallId wall;                                      ///< the wall in the dem::World
+  BodyIntegration integration = BodyIntegration::Prescribed;  ///< from the body's BodyDef
+  BodyInertia inertia;                                   ///< for the contacts' damping mass
 };
 
 /// The pose of a machine::Pose as a dem::Transform (same frame, same meaning).

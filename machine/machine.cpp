@@ -510,6 +510,14 @@ double Machine::hingePivotToCom(BodyIndex body) const {
   const BodyRecord& b = m_impl->at(body);
   return b.hinged ? b.hingeDistance : 0.0;
 }
+Eigen::Vector3d Machine::hingeAxis(BodyIndex body) const {
+  const BodyRecord& b = m_impl->at(body);
+  return b.hinged ? b.hingeAxis : Eigen::Vector3d::Zero();
+}
+Eigen::Vector3d Machine::hingePivot(BodyIndex body) const {
+  const BodyRecord& b = m_impl->at(body);
+  return b.hinged ? b.hingePivot : Eigen::Vector3d::Zero();
+}
 
 Eigen::Vector3d Machine::drivePosition(BodyIndex body) const {
   const BodyRecord& b = m_impl->at(body);

@@ -119,6 +119,11 @@ class Machine {
   double hingeMomentOfInertia(BodyIndex body) const;
   /// Hinged bodies: distance from the hinge axis to the centre of mass, d (unit: m).
   double hingePivotToCom(BodyIndex body) const;
+  /// Hinged bodies: the hinge axis, unit length (world frame; fixed). Zero for other bodies.
+  Eigen::Vector3d hingeAxis(BodyIndex body) const;
+  /// Hinged bodies: the point on the hinge axis given in HingeDef::pivot (unit: m, world
+  /// frame; fixed). Zero for other bodies.
+  Eigen::Vector3d hingePivot(BodyIndex body) const;
 
   /// Kinematic bodies: displacement of the part origin from its position at t = 0 (unit: m,
   /// world frame): the crosshead travel. Zero for other bodies.

@@ -173,10 +173,12 @@ double particleHingeMomentum(const dem::World& world, const Vec3& axis) {
 //   v' = (1 + e) u m_eff / (m + m_eff),  u' = u (m_eff - e m) / (m + m_eff),
 //   angular momentum about the hinge I_O Omega = I_O Omega' + m v' L (conserved),
 //   kinetic energy lost = 1/2 mu u^2 (1 - e^2).
-// The DEM's dashpot is calibrated with the particle mass alone (a wall has infinite mass in the
-// contact law, model.md §4), so against the arm's finite m_eff it acts as if its beta were
-// sqrt(m / mu) = sqrt(1 + m/m_eff) times larger: e_eff = 0.4586 here instead of 0.5
-// (test::effectiveRestitution). The coupling must reproduce e_eff, not e.
+// This test runs the old rule, WallDampingMass::Infinite (EDEM's): the DEM's dashpot is then
+// calibrated with the particle mass alone (the wall has infinite mass in the contact law), so
+// against the arm's finite m_eff it acts as if its beta were sqrt(m / mu) = sqrt(1 + m/m_eff)
+// times larger: e_eff = 0.4586 here instead of 0.5 (test::effectiveRestitution). The coupling
+// must reproduce e_eff, not e. The default rule, the body's mass in the damping, gives e itself
+// (tests/coupling/restitution_test.cpp).
 //
 // Tolerances: e from the DEM is within 0.002 of the exact value at 200+ steps per contact
 // (verification.md G3 gives 0.005 at 100 steps for e >= 0.5), i.e. 0.1 % in v' and u'; the arm
@@ -189,7 +191,9 @@ TEST(CouplingSimulation, FlywheelBladeStrikesFreeParticleAsRigidPendulumImpactWi
   FlywheelRig rig;
   rig.rollingFriction = 0.0;
   const double dt = 2e-6;
-  Simulation sim(makeFlywheelDef(rig, dt, 1, /*gravity=*/false, 0.0));
+  SimulationDef def = makeFlywheelDef(rig, dt, 1, /*gravity=*/false, 0.0);
+  def.wallDampingMass = WallDampingMass::Infinite;
+  Simulation sim(def);
   const machine::Machine& mach = sim.machine();
   const double m = sim.world().particleMass(0);
   const double inertia = mach.hingeMomentOfInertia(0);
