@@ -113,6 +113,7 @@ void finishRun(RunState& run) {
   num("threads", world.threadCount());
   num("large_overlap_steps", static_cast<double>(run.measured.largeOverlapSteps));
   num("particles_removed", run.domainWatch ? run.domainWatch->removedCount() : 0);
+  s.push_back({"wall_damping_mass", std::nullopt, def.solver.wallDampingBodyMass ? "body" : "infinite"});
   addTestFigures(run, s);
   const RunProfile profile =
       collectProfile(world.profile(), run.sim->profile(), run.writer->profile(), run.timers, run.loopSeconds, report.steps);

@@ -198,6 +198,8 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options) {
     for (const dem::SphereDef& sd : t.spheres) minRadius = std::min(minRadius, sd.radius);
   w.skin = def.solver.skin > 0.0 ? def.solver.skin : 0.2 * minRadius;
   out.sim.machine.gravity = def.solver.gravity;
+  out.sim.wallDampingMass =
+      def.solver.wallDampingBodyMass ? coupling::WallDampingMass::Body : coupling::WallDampingMass::Infinite;
   // Speed-up of the loading.
   out.speedup = options && options->loadingSpeedup ? *options->loadingSpeedup : def.solver.loadingSpeedup;
   // Parts.
@@ -335,7 +337,7 @@ std::vector<std::string> summaryKeys(TestKind kind) {
   std::vector<std::string> keys = {"scenario", "status", "steps", "simulated_time_s", "wall_time_s",
                                    "time_step_s", "particle_count", "bond_count", "bonds_broken",
                                    "energy_residual_relative", "loading_speedup", "threads",
-                                   "large_overlap_steps", "particles_removed", "profile"};
+                                   "large_overlap_steps", "particles_removed", "wall_damping_mass", "profile"};
   switch (kind) {
     case TestKind::Bending:
       keys.insert(keys.end(), {"peak_force_N", "displacement_at_peak_m", "real_loading_speed_m_s",

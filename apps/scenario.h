@@ -197,6 +197,10 @@ struct SolverSpec {
   /// false (default) stops the run; true counts it, warns once and goes on (soft materials
   /// such as the study's pith, G = 1 MPa, reach such overlaps under loads of a few newtons).
   bool continueOnLargeOverlap = false;
+  /// solver.wall_damping_mass: true ("body", default) damps a contact with a dynamic part with
+  /// the reduced mass of particle and part (coupling::WallDampingMass::Body); false ("infinite",
+  /// EDEM's reading) with the particle's mass alone.
+  bool wallDampingBodyMass = true;
   /// Smallest distance a moving part may come to any other part over the run's motion (unit: m;
   /// the set-up check, apps/setup_check.h): rigid parts do not see each other.
   double minClearance = 0.5e-3;

@@ -407,6 +407,7 @@ class ScenarioParser {
     s.expectedImpactSpeed = r.quantity("expected_impact_speed", dim::kSpeed, kPositive, s.expectedImpactSpeed);
     s.loadingSpeedup = r.quantity("loading_speedup", dim::kDimensionless, Range{1.0, 1e6, false, false}, 1.0);
     s.continueOnLargeOverlap = r.choice("large_overlap", {"stop", "warn"}, false).value_or("stop") == "warn";
+    s.wallDampingBodyMass = r.choice("wall_damping_mass", {"body", "infinite"}, false).value_or("body") == "body";
     s.minClearance = r.quantity("min_clearance", dim::kLength, kNonNegative, s.minClearance);
     readSolverDomain(r, s, m_problems);  // solver.domain, solver.max_removed_fraction (apps/domain_yaml.cpp)
     r.finish();

@@ -37,13 +37,14 @@ Dimension summaryKeyDimension(const std::string& key) {
   return dim::kDimensionless;
 }
 
-// Summary keys a study may read: the numbers of summary.json. The run's own wall time is left
+// Summary keys a study may read: the numbers of summary.json (not the texts: scenario, status,
+// wall_damping_mass). The run's own wall time is left
 // out: the table's wall_time_s is the case's, and a figure that changes from run to run would
 // make two runs of a study differ.
 std::vector<std::string> numericSummaryKeys(TestKind kind) {
   std::vector<std::string> keys;
   for (const std::string& k : summaryKeys(kind))
-    if (k != "scenario" && k != "status" && k != "wall_time_s") keys.push_back(k);
+    if (k != "scenario" && k != "status" && k != "wall_time_s" && k != "wall_damping_mass") keys.push_back(k);
   return keys;
 }
 

@@ -129,7 +129,7 @@ TEST(ScenarioYaml, UnknownKeyWithNearestKnownKey) {
   EXPECT_EQ(problemsOf(edited("loading_speedup: 100", "loading_speedup: 100\n  threads: 4")),
             std::vector<std::string>{"test.yaml:30: solver.threads: unknown key (known keys: time_step, auto_fraction, "
                                      "duration, stop, gravity, skin, expected_impact_speed, loading_speedup, large_overlap, "
-                                     "min_clearance, max_removed_fraction, domain)"});
+                                     "wall_damping_mass, min_clearance, max_removed_fraction, domain)"});
 }
 
 TEST(ScenarioYaml, WrongType) {
@@ -270,6 +270,21 @@ TEST(ScenarioYaml, UnknownUnitAndBadChoice) {
             std::vector<std::string>{"test.yaml:16: specimen.spacing = 6 mmm: unknown unit \"mmm\""});
   EXPECT_EQ(problemsOf(edited("loading_speedup: 100", "loading_speedup: 100\n  large_overlap: ignore")),
             std::vector<std::string>{"test.yaml:30: solver.large_overlap = ignore: must be one of: stop, warn"});
+  EXPECT_EQ(problemsOf(edited("loading_speedup: 100", "loading_speedup: 100\n  wall_damping_mass: heavy")),
+            std::vector<std::string>{
+                "test.yaml:30: solver.wall_damping_mass = heavy: must be one of: body, infinite"});
+}
+
+// solver.wall_damping_mass: "body" by default (the part's effective mass in the contact's
+// damping), "infinite" for EDEM's reading (coupling::WallDampingMass).
+TEST(ScenarioYaml, WallDampingMassKey) {
+  EXPECT_TRUE(loadScenarioText(kValid, "test.yaml", kScenarioDir).solver.wallDampingBodyMass);
+  EXPECT_TRUE(loadScenarioText(edited("loading_speedup: 100", "loading_speedup: 100\n  wall_damping_mass: body"),
+                               "test.yaml", kScenarioDir)
+                  .solver.wallDampingBodyMass);
+  EXPECT_FALSE(loadScenarioText(edited("loading_speedup: 100", "loading_speedup: 100\n  wall_damping_mass: infinite"),
+                                "test.yaml", kScenarioDir)
+                   .solver.wallDampingBodyMass);
 }
 
 TEST(ScenarioYaml, EditDistance) {
