@@ -13,14 +13,16 @@ const std::vector<std::string> kEnergyTerms = {
     "dissipated_normal_damping",      "dissipated_tangential_damping", "dissipated_friction",
     "dissipated_rolling_friction",    "dissipated_bond_damping",       "lost_bond_breakage",
     "carried_out_of_domain",          "work_by_walls",                 "body_kinetic",
-    "body_potential",                 "drive_work",                    "total"};
+    "body_potential",                 "drive_work",                    "contact_law_energy",
+    "total"};
 
 std::vector<double> ledgerValues(const coupling::EnergyLedger& l) {
   return {l.particleKineticTranslational, l.particleKineticRotational, l.particlePotential,
           l.contactNormalStrain, l.contactTangentialStrain, l.bondStrain,
           l.dissipatedNormalDamping, l.dissipatedTangentialDamping, l.dissipatedFriction,
           l.dissipatedRollingFriction, l.dissipatedBondDamping, l.lostBondBreakage,
-          l.carriedOutOfDomain, l.workByWalls, l.bodyKinetic, l.bodyPotential, l.driveWork, l.total};
+          l.carriedOutOfDomain, l.workByWalls, l.bodyKinetic, l.bodyPotential, l.driveWork,
+          l.contactLawEnergy, l.total};
 }
 
 std::string motionName(machine::MotionType m) {

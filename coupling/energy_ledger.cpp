@@ -27,6 +27,7 @@ EnergyLedger computeEnergyLedger(const dem::World& world, const machine::Machine
   l.lostBondBreakage = e.lostBondBreakage;
   l.carriedOutOfDomain = e.carriedOutOfDomain;
   l.workByWalls = e.workByWalls;
+  l.contactLawEnergy = e.contactNormalElastic + e.contactElasticWork;
 
   // Bodies: energies and drive work from the machine, the work on the particles from the wall.
   const int bodyCount = machine.bodyCount();
@@ -61,7 +62,7 @@ EnergyLedger computeEnergyLedger(const dem::World& world, const machine::Machine
   l.referenceTotal = ref.total;
   const double driveInput = l.driveWork - ref.driveWork;
   const double unboundInput = l.workByUnboundWalls - ref.workByUnboundWalls;
-  l.residual = (l.total - ref.total) - driveInput - unboundInput;
+  l.residual = (l.total - ref.total) - driveInput - unboundInput - (l.contactLawEnergy - ref.contactLawEnergy);
 
   // Energy exchanged: what went through the works and into dissipation since the reference.
   double exchanged =

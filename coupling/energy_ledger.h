@@ -11,6 +11,7 @@
 //              strain of each particle taken out, at the step it left)
 //   residual = (total - reference total) - (work input by the kinematic drives since the
 //              reference) - (work of walls bound to no body since the reference)
+//              - (energy the contact laws made since the reference: contactLawEnergy)
 //
 // The work each bound body does on the particles (dem wallWork) is an exchange inside the
 // system: it moves energy between a body and the particles and is listed, not added.
@@ -59,6 +60,11 @@ struct EnergyLedger {
   double carriedOutOfDomain = 0.0;
   double workByWalls = 0.0;                ///< work of all walls on the particles (dem), accumulated
   double workByUnboundWalls = 0.0;         ///< part of workByWalls done by walls bound to no body
+  /// Contact normal strain + the work of the Hertz forces on the particles
+  /// (dem contactElasticWork): its change since the reference is the energy the contact laws
+  /// made beyond the work of their forces (> 0: made), an input like a drive's work
+  /// (docs/energy.md, "Energy made by the contact laws").
+  double contactLawEnergy = 0.0;
   // ---- machine bodies, indexed by machine::BodyIndex ----
   std::vector<BodyEnergy> bodies;          ///< one per machine body, indexed by machine::BodyIndex
   double bodyKinetic = 0.0;                ///< sum over bodies
@@ -70,7 +76,8 @@ struct EnergyLedger {
   double total = 0.0;       ///< stored + dissipated + carriedOutOfDomain
   double referenceTotal = 0.0;  ///< total of the reference ledger (the run's start)
   /// (total - referenceTotal) - (driveWork - reference driveWork) - (workByUnboundWalls -
-  /// reference workByUnboundWalls): energy created (> 0) or lost (< 0) by the numerics.
+  /// reference workByUnboundWalls) - (contactLawEnergy - its reference): energy created (> 0) or
+  /// lost (< 0) by the integrator's numerics.
   double residual = 0.0;
   /// Scale of the energy that moved since the reference: sum over bodies of |workOnParticles
   /// change| + sum over kinematic bodies of |driveWork change| + |workByUnboundWalls change|

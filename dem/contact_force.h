@@ -55,10 +55,22 @@ struct HertzMindlinResult {
   double normalStiffness = 0.0;    ///< S_n (unit: N/m), for the time-step check (S_n / m*)
   double normalElasticEnergy = 0.0;    ///< (8/15) E* sqrt(R*) d^(5/2) = 2/5 F_n,el d (unit: J)
   double tangentialElasticEnergy = 0.0;///< 1/2 S_t |s|^2 (unit: J)
-  double normalDampingLoss = 0.0;      ///< F_nd . v_n dt, >= 0 (unit: J)
-  double tangentialDampingLoss = 0.0;  ///< F_td . v_t dt, >= 0 (unit: J)
-  double frictionLoss = 0.0;           ///< while sliding: work in minus spring energy gained (unit: J)
+  // The parts the energy books need (dem/contact_ledger.h); none of them changes a force.
+  double normalDampingForce = 0.0;     ///< the dashpot's part of normalForce (on j along n, unit: N)
+  Vec3 tangentialDampingForce = Vec3::Zero(); ///< the dashpot's part of tangentialForce (0 while sliding, unit: N)
+  Vec3 slip = Vec3::Zero();            ///< while sliding: trial spring minus the capped one (unit: m; else 0)
+  bool sliding = false;                ///< the Coulomb cap acted this step
 };
+
+/// x, as a value the compiler cannot see through. The energy books take products of values the
+/// forces also use (v_n n, gamma_t v_t); the compiler would then compute the product once for
+/// both, and the force's add, which it fuses with the product (FMA contraction) while the
+/// product has one use, would round differently: the books must not change a force's bits.
+/// Costs a store and a load.
+AGRIDEM_ALWAYS_INLINE double opaqueToCompiler(double x) {
+  asm("" : "+m"(x));
+  return x;
+}
 
 /// Rotates the tangential spring s into the plane normal to n, keeping its length
 /// (the contact frame turns with the bodies; the spring must not grow a normal part).
@@ -110,13 +122,12 @@ AGRIDEM_ALWAYS_INLINE void hertzMindlinWithRoots(const MaterialPairParams& p, do
   out.elasticNormalForce = elasticNormal;
   out.normalStiffness = normalStiffness;
   out.normalElasticEnergy = 0.4 * elasticNormal * overlap;
-  out.normalDampingLoss = -dampingPart * normalSpeed * dt;
+  out.normalDampingForce = dampingPart;
 
   // Tangential: spring in the current tangent plane plus dashpot, total capped by Coulomb.
   const double tangentialStiffness = 8.0 * p.effectiveShear * sqrtRd;   // S_t = 8 G* sqrt(R* d)
   const double tangentialDamping = p.dampingFactor * p.sqrtShearToNormal * sqrtSnM;  // gamma_t
   rotateShearIntoPlane(shear, normal);
-  const double storedBefore = 0.5 * tangentialStiffness * shear.squaredNorm();
   shear += tangentialVelocity * dt;
   Vec3 tangentialForce = -tangentialStiffness * shear - tangentialDamping * tangentialVelocity;
   const double forceLength2 = tangentialForce.squaredNorm();
@@ -127,16 +138,19 @@ AGRIDEM_ALWAYS_INLINE void hertzMindlinWithRoots(const MaterialPairParams& p, do
     // force and the dashpot leave, LAMMPS's rule, stores a spring pointing against the slip
     // while the dashpot dominates early in an impact; it then unloads the friction force
     // below the limit mid-contact: 1 % less tangential impulse in verification.md G5.)
-    // The element's energy balance gives the loss: work put in minus spring energy gained.
+    // The slip (trial spring minus the capped one) is what the friction books work on.
     tangentialForce *= coulombLimit / std::sqrt(forceLength2);
+    const Vec3 trial = shear;
     shear = -tangentialForce / tangentialStiffness;
     out.tangentialElasticEnergy = 0.5 * tangentialStiffness * shear.squaredNorm();
-    out.frictionLoss = -tangentialForce.dot(tangentialVelocity) * dt - (out.tangentialElasticEnergy - storedBefore);
-    out.tangentialDampingLoss = 0.0;
+    out.tangentialDampingForce.setZero();
+    out.slip = trial - shear;
+    out.sliding = true;
   } else {
     out.tangentialElasticEnergy = 0.5 * tangentialStiffness * shear.squaredNorm();
-    out.tangentialDampingLoss = tangentialDamping * tangentialVelocity.squaredNorm() * dt;
-    out.frictionLoss = 0.0;
+    out.tangentialDampingForce = -(opaqueToCompiler(tangentialDamping) * tangentialVelocity);
+    out.slip.setZero();
+    out.sliding = false;
   }
   out.tangentialForce = tangentialForce;
 }

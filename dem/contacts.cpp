@@ -11,10 +11,12 @@
 //    threads, in pair order: first those where it is the second sphere (rows before its own),
 //    then its own rows.
 // The energy sums are taken per chunk of kPairChunkSpheres rows and added in chunk order, in
-// both ways.
+// both ways. Dashpots, friction and rolling friction are booked by the trapezoid rule over the
+// step (dem/contact_ledger.h), with the last step's forces of each pair in pairLoadHistory.
 #include <algorithm>
 #include <cmath>
 
+#include "dem/contact_ledger.h"
 #include "dem/parallel.h"
 #include "dem/validate.h"
 #include "dem/world_state.h"
@@ -35,7 +37,7 @@ struct PairTotals {
   int contactCount = 0;
   double maxStiffness = 0.0, maxOverlapRatio = 0.0;
   double normalElastic = 0.0, tangentialElastic = 0.0;
-  double normalDamping = 0.0, tangentialDamping = 0.0, friction = 0.0, rolling = 0.0;
+  ContactDissipation dissipation;
 };
 
 /// v as the compiler must have it in memory: a product passed through here is not fused with
@@ -48,10 +50,14 @@ AGRIDEM_ALWAYS_INLINE Vec3 materialised(Vec3 v) {
 
 /// Rolling friction of one contact on both bodies (EDEM type A: each from its own angular
 /// velocity), then this contact's energy terms and checks into the totals. `rolling`: where
-/// the deferred way keeps the two torques (null: added to the particles).
+/// the deferred way keeps the two torques (null: added to the particles). `displacement`: dt
+/// v_rel at the contact point (j relative to i), for the books; `history`: the pair's loads of
+/// the last step.
 AGRIDEM_ALWAYS_INLINE void finishContact(WorldState& s, const MaterialPairParams& p, const HertzMindlinResult& r,
                                          int oi, int oj, double armLengthI, double armLengthJ, double overlap,
-                                         double minRadius, PairTotals& t, Vec3* rollingOnI, Vec3* rollingOnJ) {
+                                         double minRadius, const Vec3& normal, const Vec3& displacement,
+                                         ContactLoadHistory& history, PairTotals& t, Vec3* rollingOnI,
+                                         Vec3* rollingOnJ) {
   if (p.rollingFriction > 0.0) {
     const Vec3& wi = s.angularVelocity[oi];
     const Vec3& wj = s.angularVelocity[oj];
@@ -65,16 +71,30 @@ AGRIDEM_ALWAYS_INLINE void finishContact(WorldState& s, const MaterialPairParams
       s.torque[oi] += materialised(tauI);
       s.torque[oj] += materialised(tauJ);
     }
-    t.rolling -= (tauI.dot(wi) + tauJ.dot(wj)) * s.dt;
+    bookRollingStep(tauI, wi, s.dt, history.rollingOnI, t.dissipation);
+    bookRollingStep(tauJ, wj, s.dt, history.rollingOnJ, t.dissipation);
   }
+  bookContactStep(r, normal, displacement, history, t.dissipation);
   t.normalElastic += r.normalElasticEnergy;
   t.tangentialElastic += r.tangentialElasticEnergy;
-  t.normalDamping += r.normalDampingLoss;
-  t.tangentialDamping += r.tangentialDampingLoss;
-  t.friction += r.frictionLoss;
   // Time-step and overlap checks without a division per contact.
   t.maxStiffness = std::max(t.maxStiffness, r.normalStiffness * (s.invMass[oi] + s.invMass[oj]));
   if (overlap > kMaxOverlapRatio * minRadius) t.maxOverlapRatio = std::max(t.maxOverlapRatio, overlap / minRadius);
+}
+
+/// A pair that touched at the last step and is apart now (spheres i < j, pair k): the last
+/// forces' half step (bookContactEnd), the contact point where the spheres would just touch.
+/// Rare (a step per contact), so kept out of line.
+[[gnu::noinline]] void bookPairSeparation(WorldState& s, int i, int j, int k, PairTotals& t) {
+  const int oi = s.owner[i], oj = s.owner[j];
+  const Vec3 d = s.spherePos[j] - s.spherePos[i];
+  const Vec3 n = d / d.norm();
+  const Vec3 contact = s.spherePos[i] + s.radius[i] * n;
+  const Vec3 relVel = (s.velocity[oj] + s.angularVelocity[oj].cross(contact - s.position[oj])) -
+                      (s.velocity[oi] + s.angularVelocity[oi].cross(contact - s.position[oi]));
+  bookContactEnd(s.pairLoadHistory[k], s.dt * relVel, s.dt * s.angularVelocity[oi], s.dt * s.angularVelocity[oj],
+                 t.dissipation);
+  s.pairLoadHistory[k] = ContactLoadHistory{};
 }
 
 /// A contact's loads on its two owners: added to them (one thread), or kept in the pair's
@@ -138,6 +158,7 @@ AGRIDEM_ALWAYS_INLINE void singleSphereBatch(WorldState& s, ContactBatch& b, Pai
   const Vec3* velocity = s.velocity.data();
   const Vec3* angularVelocity = s.angularVelocity.data();
   Vec3* pairShear = s.pairShear.data();
+  ContactLoadHistory* pairHistory = s.pairLoadHistory.data();
   HertzMindlinResult r;
   for (int c = 0; c < b.count; ++c) {
     const int k = b.pair[c], i = b.first[c], j = pairOther[k];
@@ -159,7 +180,8 @@ AGRIDEM_ALWAYS_INLINE void singleSphereBatch(WorldState& s, ContactBatch& b, Pai
     const Vec3 forceOnJ = r.normalForce * n + r.tangentialForce;
     const Vec3 nCrossF = n.cross(r.tangentialForce);
     applyContactLoads<Deferred>(s, k, i, j, forceOnJ, -(armLengthI * nCrossF), -(armLengthJ * nCrossF));
-    finishContact(s, p, r, i, j, armLengthI, armLengthJ, overlap, std::min(ri, rj), t,
+    finishContact(s, p, r, i, j, armLengthI, armLengthJ, overlap, std::min(ri, rj), n,
+                  dt * (opaqueToCompiler(normalSpeed) * n + tangentialVelocity), pairHistory[k], t,
                   Deferred ? &s.pairLoadRollingOnI[k] : nullptr, Deferred ? &s.pairLoadRollingOnJ[k] : nullptr);
   }
   t.contactCount += b.count;
@@ -197,6 +219,7 @@ void singleSpherePairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t
         // Apart: the tangential spring is released (written only when it holds something).
         Vec3& shear = pairShear[k];
         if (shear.x() != 0.0 || shear.y() != 0.0 || shear.z() != 0.0) shear.setZero();
+        if (s.pairLoadHistory[k].set) bookPairSeparation(s, i, j, k, t);
         if constexpr (Deferred) s.pairTouching[k] = 0;
         continue;
       }
@@ -236,6 +259,7 @@ void generalPairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
       const double dist2 = d.squaredNorm();
       if (dist2 >= touch * touch) {
         s.pairShear[k].setZero();  // apart: the tangential spring is released
+        if (s.pairLoadHistory[k].set) bookPairSeparation(s, i, j, k, t);
         if constexpr (Deferred) s.pairTouching[k] = 0;
         continue;
       }
@@ -258,8 +282,9 @@ void generalPairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
       // Equal and opposite forces at the contact point.
       const Vec3 forceOnJ = r.normalForce * n + r.tangentialForce;
       applyContactLoads<Deferred>(s, k, oi, oj, forceOnJ, -armI.cross(forceOnJ), armJ.cross(forceOnJ));
-      finishContact(s, p, r, oi, oj, armI.norm(), armJ.norm(), overlap, std::min(ri, rj), t,
-                    Deferred ? &s.pairLoadRollingOnI[k] : nullptr, Deferred ? &s.pairLoadRollingOnJ[k] : nullptr);
+      finishContact(s, p, r, oi, oj, armI.norm(), armJ.norm(), overlap, std::min(ri, rj), n, dt * relVel,
+                    s.pairLoadHistory[k], t, Deferred ? &s.pairLoadRollingOnI[k] : nullptr,
+                    Deferred ? &s.pairLoadRollingOnJ[k] : nullptr);
     }
   }
 }
@@ -315,10 +340,11 @@ void addChunkTotals(const PairTotals& c, PairTotals& t) {
   t.maxOverlapRatio = std::max(t.maxOverlapRatio, c.maxOverlapRatio);
   t.normalElastic += c.normalElastic;
   t.tangentialElastic += c.tangentialElastic;
-  t.normalDamping += c.normalDamping;
-  t.tangentialDamping += c.tangentialDamping;
-  t.friction += c.friction;
-  t.rolling += c.rolling;
+  t.dissipation.normalDamping += c.dissipation.normalDamping;
+  t.dissipation.tangentialDamping += c.dissipation.tangentialDamping;
+  t.dissipation.friction += c.dissipation.friction;
+  t.dissipation.rolling += c.dissipation.rolling;
+  t.dissipation.elasticWork += c.dissipation.elasticWork;
 }
 
 }  // namespace
@@ -331,6 +357,7 @@ void computePairForces(WorldState& s) {
     *end = std::min(sphereCount, *begin + kPairChunkSpheres);
   };
   PairTotals t;
+  s.pairLoadHistory.resize(s.pairOther.size());  // sized by the list (dem/neighbor_grid.cpp carries it)
   t.maxStiffness = s.maxStiffnessPerMass;
   t.maxOverlapRatio = s.maxOverlapRatio;
   const int threads = stageThreads(s, sphereCount);
@@ -379,10 +406,11 @@ void computePairForces(WorldState& s) {
   s.maxOverlapRatio = t.maxOverlapRatio;
   s.energy.contactNormalElastic += t.normalElastic;
   s.energy.contactTangentialElastic += t.tangentialElastic;
-  s.energy.dissipatedNormalDamping += t.normalDamping;
-  s.energy.dissipatedTangentialDamping += t.tangentialDamping;
-  s.energy.dissipatedFriction += t.friction;
-  s.energy.dissipatedRollingFriction += t.rolling;
+  s.energy.dissipatedNormalDamping += t.dissipation.normalDamping;
+  s.energy.dissipatedTangentialDamping += t.dissipation.tangentialDamping;
+  s.energy.dissipatedFriction += t.dissipation.friction;
+  s.energy.dissipatedRollingFriction += t.dissipation.rolling;
+  s.energy.contactElasticWork += t.dissipation.elasticWork;
 }
 
 }  // namespace dem

@@ -285,6 +285,9 @@ void buildPairList(WorldState& s) {
   // Carry the tangential history of pairs present in both lists (both sorted by (i, j)).
   std::vector<Vec3>& newShear = s.scratchShear;
   newShear.assign(newOther.size(), Vec3::Zero());
+  std::vector<ContactLoadHistory>& newHistory = s.scratchLoadHistory;  // the energy books' (contact_ledger.h)
+  newHistory.assign(newOther.size(), ContactLoadHistory{});
+  s.pairLoadHistory.resize(s.pairShear.size());
   const bool hasOld = s.pairStart.size() == static_cast<size_t>(sphereCount) + 1;
   if (hasOld) {
     for (int i = 0; i < sphereCount; ++i) {
@@ -292,13 +295,17 @@ void buildPairList(WorldState& s) {
       const int aEnd = s.pairStart[i + 1];
       for (int b = newStart[i]; b < newStart[i + 1] && a < aEnd; ++b) {
         while (a < aEnd && s.pairOther[a] < newOther[b]) ++a;
-        if (a < aEnd && s.pairOther[a] == newOther[b]) newShear[b] = s.pairShear[a];
+        if (a < aEnd && s.pairOther[a] == newOther[b]) {
+          newShear[b] = s.pairShear[a];
+          newHistory[b] = s.pairLoadHistory[a];
+        }
       }
     }
   }
   s.pairStart.swap(newStart);
   s.pairOther.swap(newOther);
   s.pairShear.swap(newShear);
+  s.pairLoadHistory.swap(newHistory);
 
   // Effective radius and mass of each candidate, once per rebuild (two divisions fewer per
   // contact and step).
@@ -515,6 +522,8 @@ void insertUnbondedPair(WorldState& s, int i, int j) {
   const std::ptrdiff_t k = at - s.pairOther.begin();
   s.pairOther.insert(at, hi);
   s.pairShear.insert(s.pairShear.begin() + k, Vec3::Zero());
+  s.pairLoadHistory.resize(s.pairShear.size() - 1);
+  s.pairLoadHistory.insert(s.pairLoadHistory.begin() + k, ContactLoadHistory{});
   s.pairEffRadius.insert(s.pairEffRadius.begin() + k, effectiveRadiusOf(s, lo, hi));
   s.pairEffMass.insert(s.pairEffMass.begin() + k, effectiveMassOf(s, lo, hi));
   for (size_t row = static_cast<size_t>(lo) + 1; row < s.pairStart.size(); ++row) ++s.pairStart[row];

@@ -254,6 +254,10 @@ struct EnergyTerms {
   /// Energy of the particles taken out of the domain, at the end of the step that took them:
   /// kinetic (both) + potential -m g.x + strain of their bonds (accumulated; docs/energy.md).
   double carriedOutOfDomain = 0.0;
+  /// Work of the contacts' Hertz forces on the particles by the integrator's trapezoid rule,
+  /// accumulated: with the normal strain, the energy the normal contact law made (docs/energy.md,
+  /// "Energy made by the contact laws").
+  double contactElasticWork = 0.0;
 };
 
 /// Wall-clock time spent in each stage of the step, accumulated (unit: s).

@@ -213,12 +213,12 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
   out.wrench.assign(s.walls.size(), WallWrench{});
   out.work.assign(s.walls.size(), 0.0);
   out.normalElastic = out.tangentialElastic = out.normalDamping = out.tangentialDamping = 0.0;
-  out.friction = out.rolling = out.wallWork = 0.0;
+  out.friction = out.rolling = out.wallWork = out.elasticWork = 0.0;
   out.maxStiffness = out.maxOverlapRatio = 0.0;
   std::vector<FeatureHit>& hits = out.hits;
   std::vector<uint8_t>& prevUsed = s.scratchPrevUsed;  // entries of this chunk's spheres only
-  double normalElastic = 0.0, tangentialElastic = 0.0;
-  double normalDamping = 0.0, tangentialDamping = 0.0, friction = 0.0, rolling = 0.0, wallWork = 0.0;
+  double normalElastic = 0.0, tangentialElastic = 0.0, wallWork = 0.0;
+  ContactDissipation dissipation;  // the trapezoid books (dem/contact_ledger.h)
   double maxStiffness = 0.0, maxOverlapRatio = 0.0;
   HertzMindlinResult r;
   if (begin >= end) return;
@@ -287,6 +287,7 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
       }
       if (best < prevEnd) {
         contact.shear = s.wallContactsPrev[best].shear;
+        contact.history = s.wallContactsPrev[best].history;
         prevUsed[best] = 1;
         if (dist <= 1e-12 * radius) n = s.wallContactsPrev[best].normal;
       }
@@ -315,8 +316,15 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
       const double powerOnWall = -forceOnSphere.dot(wallPointVelocity);
       wrench.power += powerOnWall;
       ++wrench.contactCount;
-      out.work[hit.wall] -= powerOnWall * dt;
-      wallWork -= powerOnWall * dt;
+      // The books: the trapezoid of each force over the step (dem/contact_ledger.h); the wall's
+      // work is that of the mean force on the sphere over the wall point's displacement dt v_w,
+      // the displacement the relative one dt v_rel is taken against.
+      const ContactLoadHistory& last = contact.history;
+      const Vec3 lastForce = last.normalElastic + last.normalDamping + last.tangentialSpring + last.tangentialDamping;
+      const double stepWork = 0.5 * (lastForce + forceOnSphere).dot(wallPointVelocity) * dt;
+      out.work[hit.wall] += stepWork;
+      wallWork += stepWork;
+      bookContactStep(r, n, dt * relVel, contact.history, dissipation);
 
       // Rolling friction acts on the particle; on the wall only if asked (EDEM leaves it out).
       if (par.rollingFriction > 0.0) {
@@ -328,17 +336,15 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
         if (s.def.applyRollingTorqueToWalls) {
           wrench.torque -= tau;
           wrench.power -= tau.dot(wall.angularVelocity);
-          out.work[hit.wall] += tau.dot(wall.angularVelocity) * dt;
-          wallWork += tau.dot(wall.angularVelocity) * dt;
+          const double rollingWork = 0.5 * (contact.history.rollingOnJ + tau).dot(wall.angularVelocity) * dt;
+          out.work[hit.wall] += rollingWork;
+          wallWork += rollingWork;
         }
-        rolling -= tau.dot(relW) * dt;
+        bookRollingStep(tau, relW, dt, contact.history.rollingOnJ, dissipation);
       }
 
       normalElastic += r.normalElasticEnergy;
       tangentialElastic += r.tangentialElasticEnergy;
-      normalDamping += r.normalDampingLoss;
-      tangentialDamping += r.tangentialDampingLoss;
-      friction += r.frictionLoss;
       maxStiffness = std::max(maxStiffness, r.normalStiffness * s.invMass[o]);
       if (contact.overlap > kMaxOverlapRatio * radius) maxOverlapRatio = std::max(maxOverlapRatio, contact.overlap / radius);
       out.contacts.push_back(contact);
@@ -346,10 +352,11 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
   }
   out.normalElastic = normalElastic;
   out.tangentialElastic = tangentialElastic;
-  out.normalDamping = normalDamping;
-  out.tangentialDamping = tangentialDamping;
-  out.friction = friction;
-  out.rolling = rolling;
+  out.normalDamping = dissipation.normalDamping;
+  out.tangentialDamping = dissipation.tangentialDamping;
+  out.friction = dissipation.friction;
+  out.rolling = dissipation.rolling;
+  out.elasticWork = dissipation.elasticWork;
   out.wallWork = wallWork;
   out.maxStiffness = maxStiffness;
   out.maxOverlapRatio = maxOverlapRatio;
@@ -398,10 +405,36 @@ void computeWallForces(WorldState& s) {
     s.energy.dissipatedTangentialDamping += out.tangentialDamping;
     s.energy.dissipatedFriction += out.friction;
     s.energy.dissipatedRollingFriction += out.rolling;
+    s.energy.contactElasticWork += out.elasticWork;
     s.energy.workByWalls += out.wallWork;
     maxStiffness = std::max(maxStiffness, out.maxStiffness);
     maxOverlapRatio = std::max(maxOverlapRatio, out.maxOverlapRatio);
   }
+  // Last step's contacts that no contact of this step took over: their last forces' half step
+  // (dem/contact_ledger.h, bookContactEnd), in list order (the same for any thread count).
+  ContactDissipation ended;
+  for (size_t q = 0; q < s.wallContactsPrev.size(); ++q) {
+    const WallContact& c = s.wallContactsPrev[q];
+    if (s.scratchPrevUsed[q] || !c.history.set) continue;
+    const WallState& wall = s.walls[c.wall];
+    const int o = s.owner[c.sphere];
+    const Vec3 point = s.spherePos[c.sphere] - s.radius[c.sphere] * c.normal;
+    const Vec3 wallPointVelocity = wall.linearVelocity + wall.angularVelocity.cross(point - wall.pose.position);
+    const Vec3 relVel = s.velocity[o] + s.angularVelocity[o].cross(point - s.position[o]) - wallPointVelocity;
+    const Vec3& w = s.angularVelocity[o];
+    const Vec3 relW = s.def.applyRollingTorqueToWalls ? Vec3(w - wall.angularVelocity) : w;
+    bookContactEnd(c.history, s.dt * relVel, Vec3::Zero(), s.dt * relW, ended);
+    const ContactLoadHistory& h = c.history;
+    double work = 0.5 * (h.normalElastic + h.normalDamping + h.tangentialSpring + h.tangentialDamping)
+                            .dot(wallPointVelocity) * s.dt;
+    if (s.def.applyRollingTorqueToWalls) work += 0.5 * h.rollingOnJ.dot(wall.angularVelocity) * s.dt;
+    s.walls[c.wall].work += work;
+    s.energy.workByWalls += work;
+  }
+  s.energy.dissipatedNormalDamping += ended.normalDamping;
+  s.energy.dissipatedTangentialDamping += ended.tangentialDamping;
+  s.energy.dissipatedRollingFriction += ended.rolling;
+  s.energy.contactElasticWork += ended.elasticWork;
   s.wallContactCount = static_cast<int>(s.wallContacts.size());
   s.maxStiffnessPerMass = maxStiffness;
   s.maxOverlapRatio = maxOverlapRatio;

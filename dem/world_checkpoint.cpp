@@ -21,7 +21,7 @@ namespace {
 
 constexpr char kMagic[8] = {'A', 'G', 'D', 'E', 'M', 'W', 'C', 'K'};
 /// Raised whenever visitState changes (a field added, removed or reordered).
-constexpr uint32_t kFormatVersion = 2;
+constexpr uint32_t kFormatVersion = 3;
 
 /// FNV-1a, 64 bits, of the payload: a corrupted file is refused instead of stepped.
 uint64_t checksum(const uint8_t* data, size_t size) {
@@ -119,12 +119,23 @@ void io(A& a, WallWrench& w) {
   io(a, w.contactCount);
 }
 template <class A>
+void io(A& a, ContactLoadHistory& h) {
+  io(a, h.normalElastic);
+  io(a, h.normalDamping);
+  io(a, h.tangentialSpring);
+  io(a, h.tangentialDamping);
+  io(a, h.rollingOnI);
+  io(a, h.rollingOnJ);
+  io(a, h.set);
+}
+template <class A>
 void io(A& a, WallContact& c) {
   io(a, c.sphere);
   io(a, c.wall);
   io(a, c.normal);
   io(a, c.shear);
   io(a, c.overlap);
+  io(a, c.history);
 }
 template <class A>
 void io(A& a, BondBrokenEvent& e) {
@@ -188,7 +199,8 @@ void io(A& a, EnergyTerms& e) {
   double* terms[] = {&e.kineticTranslational, &e.kineticRotational, &e.potentialGravity, &e.contactNormalElastic,
                      &e.contactTangentialElastic, &e.dissipatedNormalDamping, &e.dissipatedTangentialDamping,
                      &e.dissipatedFriction, &e.dissipatedRollingFriction, &e.workByWalls, &e.bondElastic,
-                     &e.dissipatedBondDamping, &e.lostBondBreakage, &e.carriedOutOfDomain};
+                     &e.dissipatedBondDamping, &e.lostBondBreakage, &e.carriedOutOfDomain,
+                     &e.contactElasticWork};
   for (double* t : terms) io(a, *t);
 }
 
@@ -292,6 +304,7 @@ void visitState(A& a, WorldState& s) {
   ioList(a, s.pairStart, "neighbour list rows");
   ioList(a, s.pairOther, "neighbour pairs");
   ioList(a, s.pairShear, "pair tangential displacements");
+  ioList(a, s.pairLoadHistory, "pair loads of the last step (energy books)");
   ioList(a, s.pairEffRadius, "pair effective radii");
   ioList(a, s.pairEffMass, "pair effective masses");
   ioList(a, s.excludedPairs, "bonded sphere pairs");
@@ -384,7 +397,8 @@ void checkConsistency(const WorldState& s) {
   }
   for (const int j : s.pairOther)
     if (j < 0 || static_cast<size_t>(j) >= spheres) fail("neighbour pairs");
-  if (s.pairShear.size() != pairs || s.pairEffRadius.size() != pairs || s.pairEffMass.size() != pairs)
+  if (s.pairShear.size() != pairs || s.pairEffRadius.size() != pairs || s.pairEffMass.size() != pairs ||
+      (!s.pairLoadHistory.empty() && s.pairLoadHistory.size() != pairs))
     fail("pair arrays");
   if ((!s.particleActive.empty() && s.particleActive.size() != s.position.size()) ||
       (!s.sphereActive.empty() && s.sphereActive.size() != spheres))

@@ -8,6 +8,7 @@
 
 #include "dem/bonds.h"
 #include "dem/contact_force.h"
+#include "dem/contact_ledger.h"
 #include "dem/types.h"
 
 namespace dem {
@@ -86,6 +87,7 @@ struct WallContact {
   Vec3 normal = Vec3::Zero();      ///< from the wall to the sphere centre (world, unit)
   Vec3 shear = Vec3::Zero();       ///< accumulated tangential displacement (unit: m, world)
   double overlap = 0.0;            ///< (unit: m)
+  ContactLoadHistory history;      ///< this step's loads, the next step's books read (dem/contact_ledger.h)
 };
 
 /// One chunk's part of the wall stage (dem/walls.cpp): its contacts, in sphere order, and its
@@ -96,6 +98,7 @@ struct WallChunk {
   std::vector<double> work;        ///< per wall: work on the particles (unit: J)
   double normalElastic = 0.0, tangentialElastic = 0.0, normalDamping = 0.0, tangentialDamping = 0.0;
   double friction = 0.0, rolling = 0.0, wallWork = 0.0;  ///< (unit: J)
+  double elasticWork = 0.0;  ///< the contacts' elastic forces on the particles (unit: J; dem/contact_ledger.h)
   double maxStiffness = 0.0, maxOverlapRatio = 0.0;
   std::vector<FeatureHit> hits;    ///< scratch
 };
@@ -184,6 +187,8 @@ struct WorldState {
   std::vector<int> pairStart;        ///< per sphere + 1 sentinel
   std::vector<int> pairOther;        ///< per candidate pair: sphere j
   std::vector<Vec3> pairShear;       ///< per candidate pair: tangential displacement of j rel. i (m)
+  std::vector<ContactLoadHistory> pairLoadHistory;  ///< per candidate pair: last step's loads, for the books
+  std::vector<ContactLoadHistory> scratchLoadHistory;
   std::vector<double> pairEffRadius; ///< per candidate pair: R* = r_i r_j / (r_i + r_j) (m)
   std::vector<double> pairEffMass;   ///< per candidate pair: m* of the two owners (kg)
   std::vector<int> scratchStart;     ///< rebuild scratch (kept to avoid allocation)

@@ -31,7 +31,7 @@ ENERGY_TERMS = (
     "contact_normal_strain", "contact_tangential_strain", "bond_strain",
     "dissipated_normal_damping", "dissipated_tangential_damping", "dissipated_friction",
     "dissipated_rolling_friction", "dissipated_bond_damping", "lost_bond_breakage", "carried_out_of_domain",
-    "work_by_walls", "body_kinetic", "body_potential", "drive_work", "total", "residual",
+    "work_by_walls", "body_kinetic", "body_potential", "drive_work", "contact_law_energy", "total", "residual",
 )
 # Terms of the machine bodies and the sums that contain them: in a Charpy cut the flywheel's
 # ~200 J, two orders of magnitude above every particle-side term.

@@ -88,13 +88,17 @@ def test_ledger_sums_and_residual(cut):
     assert list(ledger.columns) == ["time_s"] + [f"{t}_J" for t in agridem.ENERGY_TERMS]
     np.testing.assert_array_equal(ledger["time_s"], cut.series["time_s"])
     # coupling/energy_ledger.h: total = the particles' stored and dissipated terms + the
-    # bodies' kinetic and potential energy (the walls' work is an exchange, listed only).
-    parts = [f"{t}_J" for t in agridem.PARTICLE_TERMS if t != "work_by_walls"] + ["body_kinetic_J", "body_potential_J"]
+    # bodies' kinetic and potential energy (the walls' work is an exchange, listed only; the
+    # contact law's energy is an input, docs/energy.md).
+    listed = ("work_by_walls", "contact_law_energy")
+    parts = [f"{t}_J" for t in agridem.PARTICLE_TERMS if t not in listed] + ["body_kinetic_J", "body_potential_J"]
     total = ledger["total_J"].to_numpy()
     np.testing.assert_allclose(ledger[parts].sum(axis=1).to_numpy(), total, rtol=1e-12, atol=1e-12 * np.max(np.abs(total)))
-    # residual = change of the total - work of the drives (no wall is unbound in this rig).
+    # residual = change of the total - work of the drives (no wall is unbound in this rig) - the
+    # energy the contact law made.
     drive = ledger["drive_work_J"].to_numpy()
-    expected = (total - total[0]) - (drive - drive[0])
+    law = ledger["contact_law_energy_J"].to_numpy()
+    expected = (total - total[0]) - (drive - drive[0]) - (law - law[0])
     np.testing.assert_allclose(ledger["residual_J"].to_numpy(), expected, rtol=0, atol=1e-12 * np.max(np.abs(total)))
     assert ledger["residual_J"].iloc[0] == 0.0
 

@@ -13,3 +13,6 @@ agridem_add_test(coupling_energy_ledger_test
 agridem_add_test(coupling_simulation_checkpoint_test
   SOURCES simulation_checkpoint_test.cpp
   LIBS agridem::coupling)
+agridem_add_test(coupling_energy_books_test
+  SOURCES energy_books_test.cpp
+  LIBS agridem::coupling)

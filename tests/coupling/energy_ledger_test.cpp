@@ -114,7 +114,8 @@ TEST(CouplingEnergyLedger, ParticleThrownOutOfTheDomainIsBookedAsCarriedOut) {
   // The bouncer dissipated the same in both; the residual stays at its usual level.
   EXPECT_EQ(l.dissipated, o.dissipated);
   EXPECT_NEAR(l.residual, o.residual, 1e-10 * carried);  // round-off of the free flight in `open`
-  EXPECT_GT(std::abs(l.residual), 1e-9);  // the bouncer's own, DEM dashpot bookkeeping
+  // The bouncer's own residual is round-off since the trapezoid books (docs/energy.md), 4e-14 J.
+  EXPECT_LT(std::abs(l.residual), 1e-12);
   EXPECT_NEAR(l.energyExchanged, o.energyExchanged + carried, 1e-11 * carried);
   EXPECT_LT(std::abs(l.relativeResidual), 3e-3);
   std::printf("[domain] carried out %.9e J (1/2 m v0^2 + m g z0 = %.9e J), residual %.2e J (without the box %.2e J)\n",
@@ -171,9 +172,9 @@ TEST(CouplingEnergyLedger, KinematicJawDriveWorkGoesIntoStrainAndDissipation) {
 }
 
 // A run with no machine part at all: a sphere strikes a fixed analytic plane (a wall bound to no
-// body) at 0.6 m/s with e = 0.5 and no friction. The residual is then the DEM's own: its dashpot
-// bookkeeping is first order (docs/energy.md, "Known errors" 1), so the residual must shrink in
-// proportion to dt; it is below the project's 0.5 % at 300 steps per contact. Figures printed for
+// body) at 0.6 m/s with e = 0.5 and no friction. The residual is then the DEM's own: with the
+// trapezoid books (docs/energy.md, "What the books take from the integrator") it is round-off at
+// any step (it was first order in dt with the end-of-step books). Figures printed for
 // docs/energy.md.
 double planeImpactResidual(double dt, int* contactSteps) {
   SimulationDef def;
@@ -207,8 +208,9 @@ TEST(CouplingEnergyLedger, FixedWallImpactResidualIsTheDemsAndShrinksWithTheStep
   const double fine = planeImpactResidual(1.25e-6, &fineSteps);
   std::printf("[fixed plane] relative residual %.2e at %d steps per contact, %.2e at %d\n", coarse, coarseSteps, fine,
               fineSteps);
-  EXPECT_LT(std::abs(fine), 5e-3);
-  EXPECT_LT(std::abs(fine), std::abs(coarse) / 3.0);  // at least first order: 4x finer, >= 3x smaller
+  // The trapezoid books close it to round-off at any step (measured -3.6e-16 and -2.8e-15).
+  EXPECT_LT(std::abs(coarse), 1e-13);
+  EXPECT_LT(std::abs(fine), 1e-13);
 }
 
 // Bond terms: a bonded pair of spheres (Timoshenko beam bond, half of critical damping) falls
@@ -303,8 +305,14 @@ TEST(CouplingEnergyLedger, ExtrapolatedWrenchBalancesBetterThanHeldWrench) {
     const double held = flywheelResidual(WrenchPrediction::HoldPrevious, substeps);
     std::printf("[flywheel ledger, %d DEM steps per machine step] relative residual: extrapolated %.2e, held %.2e\n",
                 substeps, extrapolated, held);
-    EXPECT_LT(std::abs(extrapolated), 5e-3);
-    EXPECT_LT(std::abs(extrapolated), std::abs(held));
+    EXPECT_LT(std::abs(extrapolated), 1e-3);
+    // With the trapezoid books the DEM's share is round-off; what is left is the coupling's. At
+    // n = 4 the extrapolated wrench balances better (-4.4e-4 against 2.6e-3); at n = 1 the held
+    // one (-1.9e-6): the DEM takes the wall's velocity at the end of each step, which the held
+    // wrench's lag matches (docs/energy.md, "Known errors" 3).
+    if (substeps > 1) {
+      EXPECT_LT(std::abs(extrapolated), std::abs(held));
+    }
   }
 }
 

@@ -429,10 +429,13 @@ TEST_P(FreePlateTest, SphereStrikesFreePlateMomentumConservedAndWrenchEqualAndOp
   }
   EXPECT_LT((l1 - l0).norm(), 1e-3 * l0.norm());
   // Energy: the plate (at rest before) gained what the particle's contact did on it, -wallWork;
-  // the coupling's share of the ledger. O(H^2) from the half-step velocity estimate of a
-  // semi-implicit Euler body: 1e-4.
-  EXPECT_NEAR(ledger.bodies[0].kinetic, -ledger.bodies[0].workOnParticles, 1e-4 * ledger.bodies[0].kinetic);
-  EXPECT_LT(std::abs(ledger.relativeResidual), 5e-3);
+  // the coupling's share of the ledger. The DEM books the wall's work by the trapezoid of the
+  // force (docs/energy.md, "What the books take from the integrator"), exact for the particle;
+  // the semi-implicit Euler plate's own first-order error then shows: 4.1e-3 (n = 1 and 3). It
+  // matched the end-of-step rule of the last version to 1e-6, an agreement of two first-order
+  // rules (docs/energy.md, "Known errors" 5). The ledger's residual fell from 4.0e-3 to 1.45e-3.
+  EXPECT_NEAR(ledger.bodies[0].kinetic, -ledger.bodies[0].workOnParticles, 5e-3 * ledger.bodies[0].kinetic);
+  EXPECT_LT(std::abs(ledger.relativeResidual), 2e-3);
 }
 
 INSTANTIATE_TEST_SUITE_P(CouplingSubCycling, FreePlateTest, ::testing::Values(1, 3),
