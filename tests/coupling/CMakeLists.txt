@@ -16,3 +16,6 @@ agridem_add_test(coupling_simulation_checkpoint_test
 agridem_add_test(coupling_restitution_test
   SOURCES restitution_test.cpp
   LIBS agridem::coupling)
+agridem_add_test(coupling_energy_books_test
+  SOURCES energy_books_test.cpp
+  LIBS agridem::coupling)
