@@ -259,10 +259,14 @@ void checkCase(const char* what, const Strike& body, const Strike& old, double t
   EXPECT_NEAR(body.bodySpeed, body.closedBodySpeed, tolerance * kSpeed) << what;
   EXPECT_NEAR(old.restitution, oldPredicted, tolerance) << what << ": the old rule's own closed form";
   EXPECT_GT(std::abs(old.restitution - kRestitution), 10.0 * tolerance) << what << ": the old rule misses e";
-  // The ledger: closed to 1e-4 of the energy exchanged (measured 3e-5), and what the dashpot
-  // booked is the kinetic energy lost to within the booking's first-order error, about 0.66 per
-  // step per contact (docs/energy.md, "Known errors"): 1 / steps.
-  EXPECT_LT(std::abs(body.ledgerResidual), 1e-4) << what;
+  // The ledger. The DEM books the contact exactly (the trapezoid: docs/energy.md); what is left
+  // is the coupling's first-order error for a body whose velocity changes during the contact
+  // (the machine integrates a predicted wrench with semi-implicit Euler: docs/energy.md, "Known
+  // errors" 3 and 5), which grows with the particle-to-body mass ratio: measured 2.3e-6 of the
+  // energy exchanged at m/m_w = 0.01, 2.1e-4 at 1, 5.4e-4 at 3, 1.2e-3 at 10. Bound: 2e-4 (1 + m/m_w).
+  // (With the end-of-step booking of the last version the two first-order errors cancelled to
+  // 3e-5 here, while a heavy flywheel's blade work missed its loss by 4.5e-4; now 3e-6.)
+  EXPECT_LT(std::abs(body.ledgerResidual), 2e-4 * (1.0 + body.massRatio)) << what;
   EXPECT_NEAR(body.dissipated / body.energyLost, 1.0, 1.0 / body.contactSteps) << what;
   // And the loss is the closed form's, 1/2 mu u^2 (1 - e^2), mu = m m_w / (m + m_w).
   const double mu = m * mWall / (m + mWall);
