@@ -10,15 +10,14 @@ add_library(agridem_dem
   clump_integrator.cpp
   domain.cpp
   world_checkpoint.cpp
-  parallel.cpp
 )
 add_library(agridem::dem ALIAS agridem_dem)
 target_include_directories(agridem_dem PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(agridem_dem PUBLIC Eigen3::Eigen)
-# Threads of the step: a persistent team per calling thread (std::thread), chunks whose results
-# do not depend on the thread count (dem/parallel.h).
-find_package(Threads REQUIRED)
-target_link_libraries(agridem_dem PRIVATE Threads::Threads)
+# Threads of the step: OpenMP (GCC's libgomp), chunks whose results do not depend on the thread
+# count (dem/parallel.h).
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+target_link_libraries(agridem_dem PRIVATE OpenMP::OpenMP_CXX)
 agridem_set_warnings(agridem_dem)
 # The step never reads errno: without it std::sqrt is one instruction and batches of square
 # roots vectorise (dem/contacts.cpp).

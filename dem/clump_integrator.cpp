@@ -299,7 +299,7 @@ bool integrateClumpsHalf1(WorldState& s, const Vec3* guess) {
   std::vector<uint8_t>& finite = s.clumpBlockFinite;
   finite.assign(static_cast<size_t>(blockCount), 1);
   // Blocks on the threads: a clump's result is its own (see the file header).
-  forEachChunk(blockCount, stageThreads(s, clumpCount * kClumpWorkItems), [&](int block) {
+  forEachChunk(blockCount, stageThreads(s, clumpCount), [&](int block) {
     const int first = block * kClumpBlock;
     const int count = std::min(kClumpBlock, clumpCount - first);
     ClumpGather g, axisymmetricTurn;
@@ -334,7 +334,7 @@ bool integrateClumpsHalf2(WorldState& s) {
   const int blockCount = (clumpCount + kClumpBlock - 1) / kClumpBlock;
   std::vector<uint8_t>& finite = s.clumpBlockFinite;
   finite.assign(static_cast<size_t>(blockCount), 1);
-  forEachChunk(blockCount, stageThreads(s, clumpCount * kClumpWorkItems), [&](int block) {
+  forEachChunk(blockCount, stageThreads(s, clumpCount), [&](int block) {
     const int first = block * kClumpBlock;
     const int count = std::min(kClumpBlock, clumpCount - first);
     ClumpGather g, axisymmetricSpins;

@@ -360,10 +360,7 @@ void computePairForces(WorldState& s) {
   s.pairLoadHistory.resize(s.pairOther.size());  // sized by the list (dem/neighbor_grid.cpp carries it)
   t.maxStiffness = s.maxStiffnessPerMass;
   t.maxOverlapRatio = s.maxOverlapRatio;
-  // The stage's work (stageThreads' items) grows with the candidate pairs, not the spheres: about
-  // 25 instructions a candidate in the Charpy cut, four to an item (a bonded stalk, whose bonded
-  // pairs are not listed, has rows of almost nothing).
-  const int threads = stageThreads(s, static_cast<int>(s.pairOther.size() / 4));
+  const int threads = stageThreads(s, sphereCount);
   if (threads <= 1) {
     // Each chunk's sums added as soon as it is done: the order of the several threads' way,
     // without a vector of chunk sums per step.

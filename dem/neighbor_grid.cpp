@@ -17,22 +17,11 @@
 #include <cmath>
 #include <limits>
 
-#include "dem/parallel.h"
 #include "dem/world_state.h"
 
 namespace dem {
 
 namespace {
-
-/// The builds on the threads (stageThreads' items, dem/world_state.h): rows of the pair list in
-/// chunks of kRowChunkSpheres spheres, a row search about 20 items (some 2000 instructions in
-/// the Charpy cut: 27 cells); triangles of the wall list in chunks of kWallChunkTriangles, a
-/// triangle's search about 4 items. Each chunk fills a list of its own; the lists are joined
-/// in chunk order, so the lists are the same as one thread's whatever the thread count.
-constexpr int kRowChunkSpheres = 128;
-constexpr int kRowSearchItems = 20;
-constexpr int kWallChunkTriangles = 32;
-constexpr int kTriangleSearchItems = 4;
 
 /// Fraction of the spheres left out at each end of each axis when the robust extent of the
 /// bulk is taken (1 %), and the margin added to that extent on each side, as a fraction of
@@ -258,63 +247,39 @@ void buildPairList(WorldState& s) {
     s.scratchWidePairs.clear();
   }
   const std::vector<uint64_t>& widePairs = s.scratchWidePairs;
+  size_t wideCursor = 0;
   const double skin = s.def.skin;
   std::vector<int> newStart(sphereCount + 1, 0);
-  // Rows [begin, end) into `others` (j ascending per row), their ends in newStart (counts
-  // within the chunk, made absolute after the join).
-  auto searchRows = [&](int begin, int end, std::vector<int>& others) {
-    const uint64_t firstKey = static_cast<uint64_t>(begin) << 32;
-    const auto firstWide = std::lower_bound(widePairs.begin(), widePairs.end(), firstKey);
-    size_t wideCursor = static_cast<size_t>(firstWide - widePairs.begin());
-    std::vector<int>& newOther = others;
-    newOther.clear();
-    for (int i = begin; i < end; ++i) {
-      const size_t segmentBegin = newOther.size();
-      if (!s.sphereWide[i] && s.sphereActive[i]) {
-        const Vec3& pi = s.spherePos[i];
-        const double ri = s.radius[i];
-        const int oi = s.owner[i];
-        const auto c = cellCoords(s, pi);
-        for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, s.gridDims[2] - 1); ++z) {
-          for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, s.gridDims[1] - 1); ++y) {
-            for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, s.gridDims[0] - 1); ++x) {
-              const int cell = cellIndex(s, x, y, z);
-              for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
-                const int j = s.cellSpheres[k];
-                if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
-                const double reach = ri + s.radius[j] + skin;
-                if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
-                if (isExcluded(s, i, j)) continue;
-                newOther.push_back(j);
-              }
+  std::vector<int>& newOther = s.scratchOther;
+  newOther.clear();
+  for (int i = 0; i < sphereCount; ++i) {
+    const size_t segmentBegin = newOther.size();
+    if (!s.sphereWide[i] && s.sphereActive[i]) {
+      const Vec3& pi = s.spherePos[i];
+      const double ri = s.radius[i];
+      const int oi = s.owner[i];
+      const auto c = cellCoords(s, pi);
+      for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, s.gridDims[2] - 1); ++z) {
+        for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, s.gridDims[1] - 1); ++y) {
+          for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, s.gridDims[0] - 1); ++x) {
+            const int cell = cellIndex(s, x, y, z);
+            for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
+              const int j = s.cellSpheres[k];
+              if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
+              const double reach = ri + s.radius[j] + skin;
+              if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
+              if (isExcluded(s, i, j)) continue;
+              newOther.push_back(j);
             }
           }
         }
       }
-      for (; wideCursor < widePairs.size() && static_cast<int>(widePairs[wideCursor] >> 32) == i; ++wideCursor) {
-        newOther.push_back(static_cast<int>(widePairs[wideCursor] & 0xffffffffu));
-      }
-      std::sort(newOther.begin() + static_cast<std::ptrdiff_t>(segmentBegin), newOther.end());
-      newStart[i + 1] = static_cast<int>(newOther.size());
     }
-  };
-  std::vector<int>& newOther = s.scratchOther;
-  const int rowChunks = (sphereCount + kRowChunkSpheres - 1) / kRowChunkSpheres;
-  const int rowThreads = stageThreads(s, sphereCount * kRowSearchItems);
-  if (rowThreads <= 1 || rowChunks <= 1) {
-    searchRows(0, sphereCount, newOther);
-  } else {
-    std::vector<std::vector<int>> chunkOthers(static_cast<size_t>(rowChunks));
-    forEachChunk(rowChunks, rowThreads, [&](int c) {
-      searchRows(c * kRowChunkSpheres, std::min(sphereCount, (c + 1) * kRowChunkSpheres), chunkOthers[c]);
-    });
-    newOther.clear();
-    for (int c = 0; c < rowChunks; ++c) {
-      const int offset = static_cast<int>(newOther.size());
-      for (int i = c * kRowChunkSpheres; i < std::min(sphereCount, (c + 1) * kRowChunkSpheres); ++i)
-        newStart[i + 1] += offset;
-      newOther.insert(newOther.end(), chunkOthers[c].begin(), chunkOthers[c].end());
+    for (; wideCursor < widePairs.size() && static_cast<int>(widePairs[wideCursor] >> 32) == i; ++wideCursor) {
+      newOther.push_back(static_cast<int>(widePairs[wideCursor] & 0xffffffffu));
     }
+    std::sort(newOther.begin() + static_cast<std::ptrdiff_t>(segmentBegin), newOther.end());
+    newStart[i + 1] = static_cast<int>(newOther.size());
   }
 
   // Carry the tangential history of pairs present in both lists (both sorted by (i, j)).
@@ -324,22 +289,18 @@ void buildPairList(WorldState& s) {
   newHistory.assign(newOther.size(), ContactLoadHistory{});
   s.pairLoadHistory.resize(s.pairShear.size());
   const bool hasOld = s.pairStart.size() == static_cast<size_t>(sphereCount) + 1;
-  // Row by row, each row's slots its own: the same row chunks on the threads.
-  const int rowThreadsAfter = stageThreads(s, sphereCount);
   if (hasOld) {
-    forEachChunk(rowChunks, rowThreadsAfter, [&](int c) {
-      for (int i = c * kRowChunkSpheres; i < std::min(sphereCount, (c + 1) * kRowChunkSpheres); ++i) {
-        int a = s.pairStart[i];
-        const int aEnd = s.pairStart[i + 1];
-        for (int b = newStart[i]; b < newStart[i + 1] && a < aEnd; ++b) {
-          while (a < aEnd && s.pairOther[a] < newOther[b]) ++a;
-          if (a < aEnd && s.pairOther[a] == newOther[b]) {
-            newShear[b] = s.pairShear[a];
-            newHistory[b] = s.pairLoadHistory[a];
-          }
+    for (int i = 0; i < sphereCount; ++i) {
+      int a = s.pairStart[i];
+      const int aEnd = s.pairStart[i + 1];
+      for (int b = newStart[i]; b < newStart[i + 1] && a < aEnd; ++b) {
+        while (a < aEnd && s.pairOther[a] < newOther[b]) ++a;
+        if (a < aEnd && s.pairOther[a] == newOther[b]) {
+          newShear[b] = s.pairShear[a];
+          newHistory[b] = s.pairLoadHistory[a];
         }
       }
-    });
+    }
   }
   s.pairStart.swap(newStart);
   s.pairOther.swap(newOther);
@@ -350,15 +311,13 @@ void buildPairList(WorldState& s) {
   // contact and step).
   s.pairEffRadius.resize(s.pairOther.size());
   s.pairEffMass.resize(s.pairOther.size());
-  forEachChunk(rowChunks, rowThreadsAfter, [&](int c) {
-    for (int i = c * kRowChunkSpheres; i < std::min(sphereCount, (c + 1) * kRowChunkSpheres); ++i) {
-      for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
-        const int j = s.pairOther[k];
-        s.pairEffRadius[k] = effectiveRadiusOf(s, i, j);
-        s.pairEffMass[k] = effectiveMassOf(s, i, j);
-      }
+  for (int i = 0; i < sphereCount; ++i) {
+    for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
+      const int j = s.pairOther[k];
+      s.pairEffRadius[k] = effectiveRadiusOf(s, i, j);
+      s.pairEffMass[k] = effectiveMassOf(s, i, j);
     }
-  });
+  }
 }
 
 // Sphere-wall candidates: every (sphere, triangle) within r_i + 2 h_i, gathered per triangle:
@@ -377,22 +336,8 @@ void buildWallList(WorldState& s) {
   for (int i = 0; i < sphereCount; ++i)
     if (s.sphereWide[i]) wideSpheres.push_back(i);
   struct Candidate { int sphere, wall, triangle; };
-  // The searches in wall order: a plane whole, a mesh in chunks of kWallChunkTriangles
-  // triangles; each job's candidates in a list of its own, joined in job order.
-  struct WallJob { int wall, firstTriangle, endTriangle; };
-  std::vector<WallJob> jobs;
-  int searchItems = 0;
+  std::vector<Candidate> found;
   for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
-    const int triangles = s.walls[w].isPlane ? 0 : static_cast<int>(s.walls[w].triangles.size());
-    if (s.walls[w].isPlane) jobs.push_back({w, 0, 0});
-    for (int t = 0; t < triangles; t += kWallChunkTriangles)
-      jobs.push_back({w, t, std::min(triangles, t + kWallChunkTriangles)});
-    searchItems += s.walls[w].isPlane ? sphereCount : triangles * kTriangleSearchItems;
-  }
-  std::vector<std::vector<Candidate>> jobFound(jobs.size());
-  forEachChunk(static_cast<int>(jobs.size()), stageThreads(s, searchItems), [&](int job) {
-    const int w = jobs[static_cast<size_t>(job)].wall;
-    std::vector<Candidate>& found = jobFound[static_cast<size_t>(job)];
     const WallState& wall = s.walls[w];
     if (wall.isPlane) {
       for (int i = 0; i < sphereCount; ++i) {
@@ -400,13 +345,11 @@ void buildWallList(WorldState& s) {
         const double d = std::abs((s.spherePos[i] - wall.planePoint).dot(wall.planeNormal));
         if (d < s.radius[i] + 2.0 * s.sphereMargin[i]) found.push_back({i, w, -1});
       }
-      return;
+      continue;
     }
     // r + 2 h0 of any sphere of base margin, and h0 that it may have moved since its binning
     const double inflate = s.maxRadius + 1.5 * s.def.skin;
-    const int firstTriangle = jobs[static_cast<size_t>(job)].firstTriangle;
-    const int endTriangle = jobs[static_cast<size_t>(job)].endTriangle;
-    for (int t = firstTriangle; t < endTriangle; ++t) {
+    for (int t = 0; t < static_cast<int>(wall.triangles.size()); ++t) {
       const auto& tri = wall.triangles[t];
       const Vec3 triLo = wall.vertices[tri[0]].cwiseMin(wall.vertices[tri[1]]).cwiseMin(wall.vertices[tri[2]]);
       const Vec3 triHi = wall.vertices[tri[0]].cwiseMax(wall.vertices[tri[1]]).cwiseMax(wall.vertices[tri[2]]);
@@ -442,9 +385,7 @@ void buildWallList(WorldState& s) {
         if (wallFeatureDistanceSquared(wall, t, p, &closest) < reach * reach) found.push_back({i, w, t});
       }
     }
-  });
-  std::vector<Candidate> found;
-  for (const std::vector<Candidate>& f : jobFound) found.insert(found.end(), f.begin(), f.end());
+  }
   s.wallCandStart.assign(sphereCount + 1, 0);
   for (const Candidate& c : found) ++s.wallCandStart[c.sphere + 1];
   for (int i = 0; i < sphereCount; ++i) s.wallCandStart[i + 1] += s.wallCandStart[i];
@@ -536,34 +477,12 @@ Expiry listsExpired(const WorldState& s) {
     maxWall = std::max(maxWall, std::sqrt(maxVertex2));
   }
   const int n = static_cast<int>(s.spherePos.size());
-  // Spheres [begin, end): a flag over them (any split gives the same OR).
-  auto expiryOf = [&](int begin, int end) {
-    const int k = 3 * begin;
-    if (s.wallListRefreshedAlone) {
-      return marginsExceededTwoReferences(end - begin, s.spherePos.data()->data() + k,
-                                          s.spherePosAtBuild.data()->data() + k,
-                                          s.spherePosAtWallBuild.data()->data() + k, s.sphereMargin.data() + begin,
-                                          maxWall);
-    }
-    return marginsExceededOneReference(end - begin, s.spherePos.data()->data() + k,
-                                       s.spherePosAtBuild.data()->data() + k, s.sphereMargin.data() + begin, maxWall);
-  };
-  // The integrator's parts (a straight loop of the same kind).
-  const int parts =
-      std::max(1, std::min(stageThreads(s, n / kIntegratorItemsPerWorkItem), n / kParticlesPerThreadPart));
-  if (parts == 1) return expiryOf(0, n);
-  Expiry partExpiry[kMaxThreads];
-  forEachChunk(parts, parts, [&](int p) {
-    int begin = 0, end = 0;
-    splitRange(n, parts, p, 8, &begin, &end);
-    partExpiry[p] = expiryOf(begin, end);
-  });
-  Expiry e;
-  for (int p = 0; p < parts; ++p) {
-    e.pairs = e.pairs || partExpiry[p].pairs;
-    e.walls = e.walls || partExpiry[p].walls;
+  if (s.wallListRefreshedAlone) {
+    return marginsExceededTwoReferences(n, s.spherePos.data()->data(), s.spherePosAtBuild.data()->data(),
+                                        s.spherePosAtWallBuild.data()->data(), s.sphereMargin.data(), maxWall);
   }
-  return e;
+  return marginsExceededOneReference(n, s.spherePos.data()->data(), s.spherePosAtBuild.data()->data(),
+                                     s.sphereMargin.data(), maxWall);
 }
 
 /// The walls' and spheres' positions of the wall list just built: the reference of its expiry.

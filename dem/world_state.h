@@ -112,19 +112,13 @@ inline constexpr int kWallChunkSpheres = 32;
 /// sphere arrays by sphere (0..sphereCount-1); spheres of one particle are consecutive.
 /// Most threads of a step (World::setThreadCount clamps to it).
 inline constexpr int kMaxThreads = 256;
-/// WorldState::minimumParallelItems by default (docs/dem.md, "Threads"). An item is some 100
-/// instructions (20-40 ns) of a stage's work, by callgrind's counts in the Charpy cut: a bond
-/// (about 290 instructions, counted as one), four candidate pairs of the pair stage (about 25
-/// instructions each), a clump of a clump pass is kClumpWorkItems, eight particles of the
-/// integrator's straight loops (memory-bound, about 3 ns a particle), half a wall-candidate
-/// sphere (about 150 instructions). The team of dem/parallel.h hands a stage out in well under
-/// a microsecond (25-50 items), so a stage of 256 items (5-10 us) gains on two threads.
-inline constexpr int kDefaultMinimumParallelItems = 256;
+/// WorldState::minimumParallelItems by default (docs/dem.md, "Threads": measured on 2 cores).
+/// An item is about 20-40 ns of a stage's work: a bond, a clump, a sphere of the pair stage;
+/// eight particles of the integrator's straight loops (memory-bound, about 3 ns a particle);
+/// an eighth of a wall-candidate sphere (about 150 ns a contact).
+inline constexpr int kDefaultMinimumParallelItems = 2000;
 inline constexpr int kIntegratorItemsPerWorkItem = 8;
-inline constexpr int kWallItemsPerCandidate = 2;
-/// Items per clump of a clump pass (the implicit midpoint's half step: about 350 instructions,
-/// the second half step about 130, in the Charpy cut).
-inline constexpr int kClumpWorkItems = 2;
+inline constexpr int kWallItemsPerCandidate = 8;
 /// Fewest particles per thread's part of the integrator's straight loops and of the pair
 /// stage's gather (fewer: fewer parts; the split does not change the results).
 inline constexpr int kParticlesPerThreadPart = 64;

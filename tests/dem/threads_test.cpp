@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "dem/dem.h"
-#include "dem/parallel.h"
 #include "dem/specimen.h"
 #include "dem/world_state.h"
 #include "tests/dem/test_worlds.h"
@@ -72,9 +71,7 @@ std::string firstDifference(const World& a, const World& b) {
   return "";
 }
 
-/// The study's internode (295 particles, 475 spheres, 830 bonds: the Charpy cut's stalk)
-/// between a mesh floor and a mesh press, both touching it; the press's definition in *press.
-WorldDef crushedInternodeDef(WallDef* pressOut) {
+TEST(Threads, CrushedInternodeIsBitIdenticalOnOneTwoAndThreeThreads) {
   InternodeDef in;
   const InternodeModel model = buildInternode(in);
   WorldDef def = model.fragment;
@@ -97,20 +94,7 @@ WorldDef crushedInternodeDef(WallDef* pressOut) {
   press.initialPose.rotation = Quat(Eigen::AngleAxisd(M_PI, Vec3::UnitX()));  // facing down
   def.walls.push_back(floor);
   def.walls.push_back(press);
-  *pressOut = press;
-  return def;
-}
 
-/// Moves the press of crushedInternodeDef down at `speed` (unit: m/s) to the world's time.
-void drivePress(World& w, WallId pressId, const WallDef& press, double speed) {
-  Transform pose = press.initialPose;
-  pose.position.z() -= speed * w.time();
-  w.setWallState(pressId, pose, Vec3(0.0, 0.0, -speed), Vec3::Zero());
-}
-
-TEST(Threads, CrushedInternodeIsBitIdenticalOnOneTwoAndThreeThreads) {
-  WallDef press;
-  const WorldDef def = crushedInternodeDef(&press);
   std::vector<std::unique_ptr<World>> worlds;
   for (const int threads : {1, 2, 3}) {
     worlds.push_back(std::make_unique<World>(def));
@@ -125,7 +109,9 @@ TEST(Threads, CrushedInternodeIsBitIdenticalOnOneTwoAndThreeThreads) {
   int differenceStep = -1;
   for (int k = 0; k < steps && difference.empty(); ++k) {
     for (auto& w : worlds) {
-      drivePress(*w, pressId, press, speed);
+      Transform pose = press.initialPose;
+      pose.position.z() -= speed * w->time();
+      w->setWallState(pressId, pose, Vec3(0.0, 0.0, -speed), Vec3::Zero());
       ASSERT_EQ(w->step() & kStepNonFinite, 0u) << w->statusMessage();
     }
     for (size_t t = 1; t < worlds.size() && difference.empty(); ++t) {
@@ -217,62 +203,6 @@ TEST(Threads, SpheresLeavingTheDomainAreBitIdenticalOnOneTwoAndThreeThreads) {
   EXPECT_GT(worlds[0]->removedParticleCount(), 20);
   EXPECT_LT(worlds[0]->removedParticleCount(), 250);
   EXPECT_GT(mostContacts, 100);
-}
-
-TEST(Threads, CharpySizedStagesRunOnTheThreadsByDefaultAndStayBitIdentical) {
-  // The default threshold (kDefaultMinimumParallelItems), not 0: at the Charpy cut's sizes the
-  // bond blocks and both clump passes must go to the team every step (the pair stage, with the
-  // few hundred candidate pairs of this case, stays on one thread; the lists' builds go too).
-  WallDef press;
-  const WorldDef def = crushedInternodeDef(&press);
-  World one(def), two(def);
-  two.setThreadCount(2);
-  ASSERT_EQ(one.stateUnchecked().minimumParallelItems, kDefaultMinimumParallelItems);
-  const WallId pressId = one.findWall("press");
-  const int steps = 100;
-  long long oneJobs = 0, twoJobs = 0;
-  std::string difference;
-  for (int k = 0; k < steps && difference.empty(); ++k) {
-    drivePress(one, pressId, press, 5.0);
-    drivePress(two, pressId, press, 5.0);
-    long long before = teamJobCount();
-    ASSERT_EQ(one.step() & kStepNonFinite, 0u) << one.statusMessage();
-    oneJobs += teamJobCount() - before;
-    before = teamJobCount();
-    ASSERT_EQ(two.step() & kStepNonFinite, 0u) << two.statusMessage();
-    twoJobs += teamJobCount() - before;
-    difference = firstDifference(one, two);
-  }
-  EXPECT_EQ(difference, "");
-  EXPECT_EQ(oneJobs, 0);
-  EXPECT_GE(twoJobs, 3LL * steps) << "jobs on the team per step: " << static_cast<double>(twoJobs) / steps;
-  std::printf("Charpy-sized internode on 2 threads: %.2f jobs on the team a step, %zu candidate pairs at the end\n",
-              static_cast<double>(twoJobs) / steps, two.stateUnchecked().pairOther.size());
-}
-
-TEST(Threads, TeamRunsEveryChunkOnceAndNestedChunksOnTheirThread) {
-  for (const int threads : {2, 3}) {
-    for (const int count : {2, 7, 1000, 70000}) {  // 70000: more than a job word holds, in groups
-      std::vector<int> runs(static_cast<size_t>(count), 0);
-      const long long before = teamJobCount();
-      forEachChunk(count, threads, [&](int c) { ++runs[static_cast<size_t>(c)]; });
-      EXPECT_TRUE(std::all_of(runs.begin(), runs.end(), [](int r) { return r == 1; }))
-          << count << " chunks on " << threads << " threads";
-      EXPECT_GE(teamJobCount() - before, 1);
-    }
-    // A loop inside a chunk runs on that chunk's thread: every inner chunk once.
-    std::vector<int> inner(64 * 8, 0);
-    forEachChunk(64, threads, [&](int c) {
-      forEachChunk(8, threads, [&](int d) { ++inner[static_cast<size_t>(8 * c + d)]; });
-    });
-    EXPECT_TRUE(std::all_of(inner.begin(), inner.end(), [](int r) { return r == 1; }));
-  }
-  // One thread: the calling thread alone, no job.
-  const long long before = teamJobCount();
-  int sum = 0;
-  forEachChunk(100, 1, [&](int c) { sum += c; });
-  EXPECT_EQ(sum, 4950);
-  EXPECT_EQ(teamJobCount(), before);
 }
 
 }  // namespace
