@@ -34,6 +34,10 @@ solver:
   large_overlap: warn
   stop: {part: upper_jaw, displacement: 19.1 mm}   # 0.5 mm gap + 75 % of 24.8 mm
   loading_speedup: 100
+  # The crushed stalk spreads and pieces slide off the jaws' edges (docs/validation.md §3); past
+  # the domain they are taken out and counted (summary: particles_removed). Up to 60 % may go
+  # before the run calls it a runaway: the force comes from what stays between the jaws.
+  max_removed_fraction: 0.6
 
 output:
   interval: 5 ms

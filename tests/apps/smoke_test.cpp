@@ -3,6 +3,8 @@
 // And the short Charpy cut end to end: its summary.json has every key.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -141,6 +143,32 @@ TEST(ScenarioSmoke, ShortBendingRunReportsBothKineticToStrainRatios) {
   EXPECT_GT(meanRatio, 0.0);
   EXPECT_LE(meanRatio, maxRatio);
   EXPECT_GT(value("peak_force_N"), 0.0);
+}
+
+// The shipped side compression runs to its end, 75 % of the diameter (about 2 s of wall time):
+// the crushed stalk's pieces that slide off the jaws leave the domain and are counted, and the
+// scenario's solver.max_removed_fraction lets the test go on with what stays between the jaws.
+// (With the default share, 0.2, it stopped just short of the end: a shipped scenario that fails.)
+TEST(ScenarioSmoke, SideCompressionRunsToSeventyFivePercent) {
+  const ScenarioDef def = loadScenario((kScenarios / "side_compression.yaml").string());
+  RunOptions opt;
+  opt.outputDir = (fs::path(testing::TempDir()) / ("agridem_compression_" + std::to_string(::getpid()))).string();
+  fs::remove_all(opt.outputDir);
+  opt.quiet = true;
+  std::ostringstream log;
+  opt.log = &log;
+  const RunReport r = runScenario(def, opt);
+  ASSERT_EQ(r.exitCode, kExitOk) << r.message;
+  const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
+  auto value = [&json](const std::string& key) {
+    const size_t at = json.find(jsonKey(key));
+    EXPECT_NE(at, std::string::npos) << key << " missing in\n" << json;
+    return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
+  };
+  EXPECT_NE(json.find("stop displacement reached"), std::string::npos) << json;
+  EXPECT_GT(value("force_at_75pct_N"), 0.0);
+  EXPECT_LE(value("particles_removed"), 0.6 * value("particle_count"));
+  fs::remove_all(opt.outputDir);
 }
 
 }  // namespace
