@@ -304,8 +304,7 @@ InternodeModel buildInternode(const InternodeDef& in) {
   // Section as the bonds carry it: bonds crossing the plane x = L/2.
   {
     const double xc = 0.5 * L;
-    struct Crossing { double y, z, area, inertia, weight, E; };
-    std::vector<Crossing> cross;
+    std::vector<specimen_detail::SectionCrossing> cross;
     for (const BondDef& b : w.bonds) {
       const Vec3 pa = centres[firstSphere[b.particleA] + b.sphereA], pb = centres[firstSphere[b.particleB] + b.sphereB];
       if ((pa.x() - xc) * (pb.x() - xc) >= 0.0) continue;
@@ -314,19 +313,9 @@ InternodeModel buildInternode(const InternodeDef& in) {
       const Vec3 dir = (pb - pa).normalized();
       const BondTypeDef& t = w.bondTypes[ruleType(w.particles[b.particleA].templateIndex, w.particles[b.particleB].templateIndex)];
       const double rb = t.radiusMultiplier * r;
-      cross.push_back(Crossing{p.y(), p.z(), M_PI * rb * rb, 0.25 * M_PI * rb * rb * rb * rb, dir.x() * dir.x(), t.youngsModulus});
+      cross.push_back({p.y(), M_PI * rb * rb, 0.25 * M_PI * rb * rb * rb * rb, dir.x() * dir.x(), t.youngsModulus});
     }
-    double sumA = 0.0, sumAy = 0.0;
-    for (const Crossing& c : cross) {
-      sumA += c.weight * c.area;
-      sumAy += c.weight * c.area * c.y;
-    }
-    const double y0 = sumA > 0.0 ? sumAy / sumA : 0.0;
-    for (const Crossing& c : cross) {
-      const double Ic = c.weight * (c.area * (c.y - y0) * (c.y - y0) + c.inertia);
-      model.sectionSecondMoment += Ic;
-      model.sectionBendingStiffness += c.E * Ic;
-    }
+    specimen_detail::addSectionBending(cross, model.sectionSecondMoment, model.sectionBendingStiffness);
     model.sectionBondCount = static_cast<int>(cross.size());
   }
   model.solidSecondMoment = M_PI * D * D * D * D / 64.0;

@@ -18,12 +18,23 @@ std::vector<double> barkRingRadii(double outerRadius, double thickness, double r
   return radii;
 }
 
+void addSectionBending(const std::vector<SectionCrossing>& cross, double& secondMoment, double& bendingStiffness) {
+  double sumA = 0.0, sumAy = 0.0;
+  for (const SectionCrossing& c : cross) {
+    sumA += c.weight * c.area;
+    sumAy += c.weight * c.area * c.y;
+  }
+  const double y0 = sumA > 0.0 ? sumAy / sumA : 0.0;
+  for (const SectionCrossing& c : cross) {
+    const double Ic = c.weight * (c.area * (c.y - y0) * (c.y - y0) + c.inertia);
+    secondMoment += Ic;
+    bendingStiffness += c.E * Ic;
+  }
+}
+
 SectionMeans meanSections(const std::vector<BondBar>& bars, double length) {
   SectionMeans out;
-  struct Crossing {
-    double y, area, inertia, weight, E;
-  };
-  std::vector<Crossing> cross;
+  std::vector<SectionCrossing> cross;
   for (int j = 0; j < kSectionPlanes; ++j) {
     const double x = length * (0.25 + 0.5 * (j + 0.5) / kSectionPlanes);
     cross.clear();
@@ -34,21 +45,11 @@ SectionMeans meanSections(const std::vector<BondBar>& bars, double length) {
       const Vec3 dir = (bar.b - bar.a).normalized();
       const double A = M_PI * bar.radius * bar.radius;
       const double w = dir.x() * dir.x();
-      cross.push_back(Crossing{p.y(), A, 0.25 * A * bar.radius * bar.radius, w, bar.youngsModulus});
+      cross.push_back(SectionCrossing{p.y(), A, 0.25 * A * bar.radius * bar.radius, w, bar.youngsModulus});
       out.area[static_cast<size_t>(bar.type)] += w * A;
     }
     // Bending about the z axis (y the lever), as at x = L/2 in dem/specimen.cpp.
-    double sumA = 0.0, sumAy = 0.0;
-    for (const Crossing& c : cross) {
-      sumA += c.weight * c.area;
-      sumAy += c.weight * c.area * c.y;
-    }
-    const double y0 = sumA > 0.0 ? sumAy / sumA : 0.0;
-    for (const Crossing& c : cross) {
-      const double Ic = c.weight * (c.area * (c.y - y0) * (c.y - y0) + c.inertia);
-      out.secondMoment += Ic;
-      out.bendingStiffness += c.E * Ic;
-    }
+    addSectionBending(cross, out.secondMoment, out.bendingStiffness);
   }
   for (double& a : out.area) a /= kSectionPlanes;
   out.secondMoment /= kSectionPlanes;

@@ -27,6 +27,17 @@ struct BondBar {
 /// half of the length (L/4 .. 3L/4), clear of the ends.
 constexpr int kSectionPlanes = 101;
 
+/// One bond crossing a plane x = const: where (y, the lever of bending about z), its area and
+/// second moment, its cos^2 weight to the axis and its modulus (units: m, m^2, m^4, 1, Pa).
+struct SectionCrossing {
+  double y, area, inertia, weight, E;
+};
+
+/// Adds the plane's second moment (unit: m^4) and bending stiffness (unit: N m^2) about the
+/// centroid of the crossings' weighted areas, w (A (y - y0)^2 + I) and the same times E, bond by
+/// bond to the two sums (bond by bond, so that sums over several planes keep their order).
+void addSectionBending(const std::vector<SectionCrossing>& cross, double& secondMoment, double& bendingStiffness);
+
 struct SectionMeans {
   std::array<double, 5> area{};  ///< cos^2-weighted crossing area per bond type (unit: m^2)
   double secondMoment = 0.0;     ///< as InternodeModel::sectionSecondMoment (unit: m^4)

@@ -37,6 +37,13 @@ std::string jsonKey(const std::string& key) {
   return out;
 }
 
+// The number after `"key": ` in summary.json; -1 (and a failure) when the key is missing.
+double summaryNumber(const std::string& json, const std::string& key) {
+  const size_t at = json.find(jsonKey(key));
+  EXPECT_NE(at, std::string::npos) << key << " missing in\n" << json;
+  return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
+}
+
 std::vector<fs::path> scenarioFiles() {
   std::vector<fs::path> files;
   for (const auto& e : fs::directory_iterator(kScenarios))
@@ -134,11 +141,7 @@ TEST(ScenarioSmoke, ShortBendingRunReportsBothKineticToStrainRatios) {
   const RunReport r = runScenario(def, opt);
   ASSERT_EQ(r.exitCode, kExitOk) << r.message;
   const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
-  auto value = [&json](const std::string& key) {
-    const size_t at = json.find(jsonKey(key));
-    EXPECT_NE(at, std::string::npos) << key << " missing in\n" << json;
-    return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
-  };
+  auto value = [&json](const std::string& key) { return summaryNumber(json, key); };
   const double maxRatio = value("max_kinetic_to_strain_ratio"), meanRatio = value("mean_kinetic_to_strain_ratio");
   EXPECT_GT(meanRatio, 0.0);
   EXPECT_LE(meanRatio, maxRatio);
@@ -160,11 +163,7 @@ TEST(ScenarioSmoke, SideCompressionRunsToSeventyFivePercent) {
   const RunReport r = runScenario(def, opt);
   ASSERT_EQ(r.exitCode, kExitOk) << r.message;
   const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
-  auto value = [&json](const std::string& key) {
-    const size_t at = json.find(jsonKey(key));
-    EXPECT_NE(at, std::string::npos) << key << " missing in\n" << json;
-    return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
-  };
+  auto value = [&json](const std::string& key) { return summaryNumber(json, key); };
   EXPECT_NE(json.find("stop displacement reached"), std::string::npos) << json;
   EXPECT_GT(value("force_at_75pct_N"), 0.0);
   EXPECT_LE(value("particles_removed"), 0.6 * value("particle_count"));
