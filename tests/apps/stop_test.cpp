@@ -21,6 +21,7 @@
 #include "apps/output_folder.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
+#include "tests/apps/child_process.h"
 #include "tests/apps/scratch_dir.h"
 
 namespace app {
@@ -42,26 +43,14 @@ std::string summaryStatus(const fs::path& dir) {
   return json.substr(p + key.size(), json.find('"', p + key.size()) - p - key.size());
 }
 
-// `agridem run ARGS...` as a child; stdout to /dev/null, stderr into `log` (a file: a pipe).
+// `agridem run ARGS...` as a child; stdout to /dev/null, stderr into `log` (tests/apps/child_process.h).
 pid_t startRun(const std::vector<std::string>& args, const fs::path& log) {
-  const pid_t pid = fork();
-  if (pid != 0) return pid;
-  const int devnull = ::open("/dev/null", O_WRONLY);
-  const int logFd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (devnull >= 0) dup2(devnull, 1);
-  if (logFd >= 0) dup2(logFd, 2);
-  std::vector<char*> argv{const_cast<char*>(kCli.c_str()), const_cast<char*>("run")};
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  execv(kCli.c_str(), argv.data());
-  _exit(127);
+  std::vector<std::string> all{"run"};
+  all.insert(all.end(), args.begin(), args.end());
+  return agridem_test::startChild(kCli, all, log);
 }
 
-bool waitFor(const fs::path& path) {
-  const auto deadline = Clock::now() + std::chrono::seconds(30);
-  while (!fs::exists(path) && Clock::now() < deadline) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  return fs::exists(path);
-}
+bool waitFor(const fs::path& path) { return agridem_test::waitForFile(path, 30.0); }
 
 // Whether process `pid` has a handler for `signal` (Linux: the SigCgt mask of /proc/PID/status).
 bool catches(pid_t pid, int signal) {
