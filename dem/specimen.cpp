@@ -92,17 +92,23 @@ InternodeModel buildInternode(const InternodeDef& in) {
   if (!(layerPitch >= 2.0 * r)) fail("pithLayerPitch", layerPitch, "must be >= 2 r (layers must not overlap)");
 
   // Bark columns: as many as fit without overlap, counting the zip offset of the P2 columns.
+  auto columnsThatFit = [&](double ringRadius) {
+    const double axial = minAxialOffset(s, pitch);
+    const double chord = std::sqrt(std::max(4.0 * r * r - axial * axial, 0.0));
+    const double ratio = chord / (2.0 * ringRadius);
+    int n = ratio >= 1.0 ? 2 : static_cast<int>(std::floor(M_PI / std::asin(ratio) + 1e-9));
+    n -= n % 2;
+    return std::max(n, 2);
+  };
   auto columnsAt = [&](double ringRadius) {
-    int n = in.barkColumns;
-    if (n == 0) {
-      const double axial = minAxialOffset(s, pitch);
-      const double chord = std::sqrt(std::max(4.0 * r * r - axial * axial, 0.0));
-      const double ratio = chord / (2.0 * ringRadius);
-      n = ratio >= 1.0 ? 2 : static_cast<int>(std::floor(M_PI / std::asin(ratio) + 1e-9));
-      n -= n % 2;
-      n = std::max(n, 2);
-    }
+    const int n = in.barkColumns == 0 ? columnsThatFit(ringRadius) : in.barkColumns;
     if (n < 2 || n % 2 != 0) fail("barkColumns", n, "must be even and >= 2 (P1 and P2 columns alternate)");
+    // More columns than fit would overlap their neighbours (and a large count takes minutes to
+    // bond): refused with the count that fits.
+    if (n > columnsThatFit(ringRadius))
+      fail("barkColumns", n,
+           "must be at most " + std::to_string(columnsThatFit(ringRadius)) +
+               " (the columns that fit around the bark ring without overlap; 0: as many as fit)");
     return n;
   };
   std::vector<int> ringColumns;

@@ -2,6 +2,8 @@
 // typed bonds, mass and its scaling, other internodes, and the bonded internode at rest.
 #include <gtest/gtest.h>
 
+#include <string>
+
 #include <cmath>
 #include <cstdio>
 
@@ -70,6 +72,25 @@ TEST(Specimen, OtherInternodesWithoutCodeChanges) {
   InternodeDef bad;
   bad.diameter = 10e-3;
   EXPECT_THROW(buildInternode(bad), DefinitionError);
+}
+
+// More bark columns than fit around the ring would overlap (and 1000 of them took minutes to
+// bond): refused at once with the count that fits; the count that fits is accepted.
+TEST(Specimen, MoreBarkColumnsThanFitAreRefused) {
+  InternodeDef in;
+  in.barkColumns = 1000;
+  try {
+    buildInternode(in);
+    ADD_FAILURE() << "1000 bark columns were accepted";
+  } catch (const DefinitionError& e) {
+    EXPECT_NE(std::string(e.what()).find("must be at most 12"), std::string::npos) << e.what();
+  }
+  in.barkColumns = 14;
+  EXPECT_THROW(buildInternode(in), DefinitionError);
+  in.barkColumns = 12;
+  EXPECT_EQ(buildInternode(in).barkColumns, 12);
+  in.barkColumns = 10;  // fewer than fit: gaps between the columns, allowed
+  EXPECT_EQ(buildInternode(in).barkColumns, 10);
 }
 
 /// The study's internode, bonded, left alone (no gravity, no load) for `steps` steps.
