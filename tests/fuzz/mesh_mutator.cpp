@@ -159,6 +159,18 @@ std::string withWord(const std::string& line, std::size_t n, const std::string& 
   return out;
 }
 
+
+// One coordinate of a random vertex line (text STL `vertex x y z`, OBJ `v x y z`) set to an odd
+// number (kOddNumbers); returns what was done.
+std::string oddCoordinate(std::vector<std::string>& lines, const std::vector<std::size_t>& vertices,
+                          std::mt19937_64& rng) {
+  const std::size_t l = vertices[below(vertices.size(), rng)];
+  const std::string number = kOddNumbers[below(kOddNumbers.size(), rng)];
+  const std::size_t c = 1 + below(3, rng);
+  lines[l] = withWord(lines[l], c, number);
+  return "line " + std::to_string(l + 1) + ": coordinate " + std::to_string(c) + " = `" + number + "`";
+}
+
 std::string mutateAsciiStl(const std::string& text, std::mt19937_64& rng, std::string& description) {
   std::vector<std::string> lines = splitLines(text);
   const std::vector<std::size_t> vertices = linesStartingWith(lines, "vertex");
@@ -173,14 +185,9 @@ std::string mutateAsciiStl(const std::string& text, std::mt19937_64& rng, std::s
   switch (below(8, rng)) {
     case 0: return truncated(text, rng, description);
     case 1: return randomBytes(text, rng, description);
-    case 2: {
-      const std::size_t l = vertices[below(vertices.size(), rng)];
-      const std::string number = kOddNumbers[below(kOddNumbers.size(), rng)];
-      const std::size_t c = 1 + below(3, rng);
-      lines[l] = withWord(lines[l], c, number);
-      description = "line " + std::to_string(l + 1) + ": coordinate " + std::to_string(c) + " = `" + number + "`";
+    case 2:
+      description = oddCoordinate(lines, vertices, rng);
       break;
-    }
     case 3:
       lines.erase(lines.begin() + static_cast<std::ptrdiff_t>(first), lines.begin() + static_cast<std::ptrdiff_t>(last + 1));
       description = facet + " removed (open surface)";
@@ -227,14 +234,9 @@ std::string mutateObj(const std::string& text, std::mt19937_64& rng, std::string
   switch (below(9, rng)) {
     case 0: return truncated(text, rng, description);
     case 1: return randomBytes(text, rng, description);
-    case 2: {
-      const std::size_t l = vertices[below(vertices.size(), rng)];
-      const std::string number = kOddNumbers[below(kOddNumbers.size(), rng)];
-      const std::size_t c = 1 + below(3, rng);
-      lines[l] = withWord(lines[l], c, number);
-      description = "line " + std::to_string(l + 1) + ": coordinate " + std::to_string(c) + " = `" + number + "`";
+    case 2:
+      description = oddCoordinate(lines, vertices, rng);
       break;
-    }
     case 3: {
       static const std::array<const char*, 7> kIndices = {"0", "-1", "99999", "-99999", "a", "4294967296", "1/2/3/4"};
       const std::string index = kIndices[below(kIndices.size(), rng)];
