@@ -61,6 +61,11 @@ namespace {
 namespace fs = std::filesystem;
 using namespace yaml_detail;
 
+// A hinged part's speed at its striker radius (m/s) and its angular speed (rad/s; 1000 m/s at
+// a 10 mm radius): docs/scenarios.md, "Parts".
+const Range kStrikerSpeed{0.0, 1000.0, true, false};
+const Range kHingeAngularSpeed{-1e5, 1e5, false, false};
+
 // (file, line) of a message "file:line: ..." (or "--set N: ...", sorted after the files), for sorting.
 std::pair<std::string, int> lineKey(const std::string& message) {
   const size_t colon = message.find(':');
@@ -393,9 +398,12 @@ class ScenarioParser {
           if (axis.norm() < 1e-12) m_problems.addValue(*h->find("axis"), p + ".hinge.axis", "must have a non-zero length");
           else part.hingeAxis = axis.normalized();
           part.initialAngle = hr.quantity("initial_angle", dim::kAngle, kAny, 0.0);
-          part.initialAngularVelocity = hr.quantity("initial_angular_velocity", dim::kAngularSpeed, kAny, 0.0);
-          part.impactSpeed = hr.quantity("impact_speed", dim::kSpeed, kPositive, false);
-          if (part.impactSpeed)
+          // Bounds far above any machine part (a forage chopper's knives run at 30-60 m/s): a
+          // hinge faster than this is a typo, and its angle over the run would not be finite.
+          part.initialAngularVelocity =
+              hr.quantity("initial_angular_velocity", dim::kAngularSpeed, kHingeAngularSpeed, 0.0);
+          part.impactSpeed = hr.quantity("impact_speed", dim::kSpeed, kStrikerSpeed, false);
+          if (part.impactSpeed || h->find("impact_speed") != nullptr)  // read even when the speed is refused
             part.strikerRadius = hr.quantity("striker_radius", dim::kLength, kPositive, true).value_or(1.0);
           hr.finish();
         }

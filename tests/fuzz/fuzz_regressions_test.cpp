@@ -119,6 +119,28 @@ TEST(FuzzRegressions, BondGapToleranceAboveOneRadiusIsRefused) {
                                      ":29: specimen.gap_tolerance = 2147483648: must be in [0, 1]"});
 }
 
+// Found by probing: an impact speed of 1e308 m/s gave the arm an infinite angular speed, refused
+// only by the set-up check with a message of "hinge angle -nan deg"; an initial angular velocity
+// of 1e300 rad/s was accepted and failed at the first step.
+TEST(FuzzRegressions, HingeFasterThanAnyMachineIsRefused) {
+  const EditedCopy fast("agridem_fuzz_reg_impact", "scenarios/charpy_cutting.yaml", "impact_speed: 3.47 m/s",
+                        "impact_speed: 1e308 m/s");
+  EXPECT_EQ(fast.problems("scenarios/charpy_cutting.yaml"),
+            std::vector<std::string>{fast.path("scenarios/charpy_cutting.yaml").string() +
+                                     ":41: parts.arm.hinge.impact_speed = 1e308 m/s: must be in (0, 1000]"});
+  const EditedCopy spin("agridem_fuzz_reg_spin", "scenarios/charpy_cutting.yaml",
+                        "initial_angle: -1.2 deg", "initial_angle: -1.2 deg\n      initial_angular_velocity: -1e300 rad/s");
+  const std::vector<std::string> problems = spin.problems("scenarios/charpy_cutting.yaml");
+  ASSERT_FALSE(problems.empty());
+  EXPECT_EQ(problems[0], spin.path("scenarios/charpy_cutting.yaml").string() +
+                             ":41: parts.arm.hinge.initial_angular_velocity = -1e300 rad/s: must be in [-100000, 100000]");
+  // The study's arm and a chopper's rim speed stay well inside.
+  const EditedCopy usual("agridem_fuzz_reg_usual", "scenarios/charpy_cutting.yaml", "impact_speed: 3.47 m/s",
+                         "impact_speed: 60 m/s");
+  for (const std::string& p : usual.problems("scenarios/charpy_cutting.yaml"))
+    EXPECT_EQ(p.find("impact_speed"), std::string::npos) << p;
+}
+
 // Found under UBSan by the mesh mutations with a huge unit: a coordinate finite in the file
 // (the largest float) but not once scaled to metres went on into the welder, whose cell index
 // (floor of inf, cast to int64) then overflowed when its neighbours were looked up.
