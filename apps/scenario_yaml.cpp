@@ -394,6 +394,15 @@ class ScenarioParser {
           part.hinged = true;
           MapReader hr(*h, p + ".hinge", m_problems);
           part.hingePivot = hr.vec3("pivot", dim::kLength, true).value_or(dem::Vec3::Zero());
+          // A pivot far from its part (a unit forgotten) swings the part on an arm that long:
+          // the set-up check would search a sweep of that size. The same bound as a mesh's.
+          const double away = (part.hingePivot - part.position).norm();
+          if (const double size = specimenSize(); size > 0.0 && !(away <= 100.0 * size)) {
+            std::ostringstream rule;
+            rule << "is " << away << " m from the part's position against a specimen of " << size
+                 << " m: must be within 100 times the specimen size (check its unit)";
+            m_problems.addValue(*h->find("pivot"), p + ".hinge.pivot", rule.str());
+          }
           const dem::Vec3 axis = hr.vec3("axis", dim::kDimensionless, true).value_or(dem::Vec3::UnitY());
           if (axis.norm() < 1e-12) m_problems.addValue(*h->find("axis"), p + ".hinge.axis", "must have a non-zero length");
           else part.hingeAxis = axis.normalized();

@@ -141,6 +141,18 @@ TEST(FuzzRegressions, HingeFasterThanAnyMachineIsRefused) {
     EXPECT_EQ(p.find("impact_speed"), std::string::npos) << p;
 }
 
+// Found by probing: a hinge pivot at 1e150 m swung the arm on an arm that long, and the set-up
+// check searched seconds for the moment it meets the specimen before refusing it.
+TEST(FuzzRegressions, PivotFarFromItsPartIsRefused) {
+  const EditedCopy copy("agridem_fuzz_reg_pivot", "scenarios/charpy_cutting.yaml", "pivot: [0, 0, 815 mm]",
+                        "pivot: [0, 0, 1e150 m]");
+  EXPECT_EQ(copy.problems("scenarios/charpy_cutting.yaml"),
+            std::vector<std::string>{copy.path("scenarios/charpy_cutting.yaml").string() +
+                                     ":38: parts.arm.hinge.pivot = [0, 0, 1e150 m]: is 1e+150 m from the part's "
+                                     "position against a specimen of 0.12063 m: must be within 100 times the "
+                                     "specimen size (check its unit)"});
+}
+
 // Found under UBSan by the mesh mutations with a huge unit: a coordinate finite in the file
 // (the largest float) but not once scaled to metres went on into the welder, whose cell index
 // (floor of inf, cast to int64) then overflowed when its neighbours were looked up.
