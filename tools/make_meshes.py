@@ -190,6 +190,10 @@ ARM = dict(hub_radius=40.0, hub_length=60.0,
 # Cutting blade: origin at the middle of the edge, edge along y, cutting towards +x, the wedge
 # behind it towards -x, symmetric about z = 0.
 BLADE = dict(width=60.0, depth=90.0, thickness=10.0, half_angle_deg=15.0)
+# A keener wedge for the blades' comparison (docs/validation.md §4): 20 degrees included, the same
+# width, depth, thickness and edge position, so its full 10 mm is reached further behind the edge
+# (28.36 mm instead of 18.66 mm); on the same arm in charpy_arm_with_blade_wedge20.stl.
+WEDGE20_HALF_ANGLE_DEG = 10.0
 # Blade origin (middle of the edge) in the arm frame: straight below the pivot, so that at the
 # bottom of the swing the edge moves level (along +x) and the wedge lies flat in the rig's gap;
 # its back face (x = -90) sits on the holder's +x face. The blade is 90 mm deep so that the
@@ -217,19 +221,19 @@ FLOOR = dict(length=500.0, width=400.0, thickness=10.0, rim_height=100.0, rim_th
 JAW = dict(length=150.0, width=60.0, thickness=10.0)
 
 
-def blade_section():
+def blade_section(half_angle_deg):
     """Wedge cross-section in the (u = z, v = x) plane of a y prism, CCW."""
     t = BLADE["thickness"] / 2
-    bevel = t / math.tan(math.radians(BLADE["half_angle_deg"]))
+    bevel = t / math.tan(math.radians(half_angle_deg))
     depth = BLADE["depth"]
     # (u = z, v = x): edge at (0, 0), back face at x = -depth.
     poly = [(0.0, 0.0), (t, -bevel), (t, -depth), (-t, -depth), (-t, -bevel)]
     return poly if polygon_area(poly) > 0 else poly[::-1]
 
 
-def make_blade(shear=0.0):
+def make_blade(shear=0.0, half_angle_deg=BLADE["half_angle_deg"]):
     w = BLADE["width"] / 2
-    return Mesh().add_prism(blade_section(), "y", -w, w, shear=(0.0, shear))
+    return Mesh().add_prism(blade_section(half_angle_deg), "y", -w, w, shear=(0.0, shear))
 
 
 def make_serrated_blade():
@@ -321,11 +325,15 @@ def build_parts():
     # The same arm with the serrated plate in the blade's place (tooth tips where the edge was):
     # a whole-part swap for scenarios/charpy_cutting_serrated.yaml (docs/new-cutter.md).
     arm_with_serrated = Mesh().extend(arm).extend(make_serrated_blade(), BLADE_IN_ARM)
+    # The 20 degree wedge in the study's blade's place (the same edge line, the same back face):
+    # scenarios/charpy_cutting_wedge20.yaml.
+    arm_with_wedge20 = Mesh().extend(arm).extend(make_blade(half_angle_deg=WEDGE20_HALF_ANGLE_DEG), BLADE_IN_ARM)
     gripper = Mesh().extend(make_vblock(+1, *GRIPPER_Z)).extend(make_vblock(-1, *GRIPPER_Z))
     return {
         "charpy_arm.stl": arm,
         "charpy_arm_with_blade.stl": arm_with_blade,
         "charpy_arm_with_serrated_blade.stl": arm_with_serrated,
+        "charpy_arm_with_blade_wedge20.stl": arm_with_wedge20,
         "charpy_blade.stl": make_blade(),
         "charpy_blade_angled.stl": make_blade(math.tan(math.radians(ANGLED_BLADE_SKEW_DEG))),
         "charpy_blade_serrated.stl": make_serrated_blade(),
@@ -354,17 +362,18 @@ def main():
               f"({com[0] * 1e3:.1f}, {com[1] * 1e3:.1f}, {com[2] * 1e3:.1f})  I_com diag {inertia}")
         if not check_only:
             write_binary_stl(os.path.join(out_dir, name), mesh, f"agridem {name} (mm) tools/make_meshes.py")
-    # The flywheel arm as a pendulum (steel, with its blade).
-    arm = build_parts()["charpy_arm_with_blade.stl"]
-    vol, mass, com, inertia = mass_properties(arm, STEEL)
-    d = math.hypot(com[0], com[2])
-    i_o = inertia[1] + mass * (com[0] ** 2 + com[2] ** 2)
-    l_s = math.hypot(BLADE_IN_ARM[0], BLADE_IN_ARM[2]) / 1000.0
-    v = 3.47
-    ke = 0.5 * i_o * (v / l_s) ** 2
-    alpha = math.degrees(math.acos(1 - ke / (mass * 9.80665 * d)))
-    print(f"arm with blade: m = {mass:.3f} kg, d = {d * 1e3:.1f} mm, I_O = {i_o:.4f} kg m^2, "
-          f"l_s = {l_s * 1e3:.1f} mm; at {v} m/s: KE = {ke:.1f} J, release angle {alpha:.2f} deg")
+    # The flywheel arm as a pendulum (steel, with its blade): the study's wedge and the 20 degree one.
+    parts = build_parts()
+    for name in ("charpy_arm_with_blade.stl", "charpy_arm_with_blade_wedge20.stl"):
+        vol, mass, com, inertia = mass_properties(parts[name], STEEL)
+        d = math.hypot(com[0], com[2])
+        i_o = inertia[1] + mass * (com[0] ** 2 + com[2] ** 2)
+        l_s = math.hypot(BLADE_IN_ARM[0], BLADE_IN_ARM[2]) / 1000.0
+        v = 3.47
+        ke = 0.5 * i_o * (v / l_s) ** 2
+        alpha = math.degrees(math.acos(1 - ke / (mass * 9.80665 * d)))
+        print(f"{name}: m = {mass:.3f} kg, d = {d * 1e3:.1f} mm, I_O = {i_o:.4f} kg m^2, "
+              f"l_s = {l_s * 1e3:.1f} mm; at {v} m/s: KE = {ke:.1f} J, release angle {alpha:.2f} deg")
 
 
 if __name__ == "__main__":

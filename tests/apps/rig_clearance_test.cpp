@@ -55,6 +55,10 @@ TEST(RigClearance, CharpyWedgeBladeClearsTheGripperAndTheFixingUnit) { checkRig(
 
 TEST(RigClearance, CharpySerratedPlateClearsTheGripperAndTheFixingUnit) { checkRig("charpy_cutting_serrated.yaml"); }
 
+// The 20 degree wedge: as thick as the study's (z = +-5 mm), so its gaps to the fixed parts are
+// the study's wedge's where both are at full thickness; its flanks reach it further behind the edge.
+TEST(RigClearance, CharpyWedge20ClearsTheGripperAndTheFixingUnit) { checkRig("charpy_cutting_wedge20.yaml"); }
+
 // The example blade of docs/new-cutter.md: an OBJ in inches, turned and placed with `meshes:`.
 TEST(RigClearance, CharpyInchObjBladeClearsTheGripperAndTheFixingUnit) { checkRig("charpy_cutting_obj_blade.yaml"); }
 
