@@ -1,9 +1,10 @@
-# The spread of layouts (specimen.layout_seed) of the cut with the serrated at two radii, for the
-# blades' comparison of docs/validation.md §4 (seed 0: the rings as laid).
-#   agridem sweep studies/resolution_seeds_serrated.yaml -o results/resolution_seeds_serrated --jobs 2
+# The spread of layouts (specimen.layout_seed) of the cut with the serrated plate at three radii,
+# for the blades' comparison of docs/validation.md §4 (seed 0: the rings as laid; 8 layouts each).
+#   agridem sweep studies/resolution_seeds_serrated.yaml -o results/resolution_seeds_serrated \
+#     --jobs 2
 #   /usr/bin/python3 tools/resolution_table.py results/resolution_seeds_serrated
 scenario: resolution_charpy_serrated.yaml
 vary:
-  specimen.sphere_radius: [2.57623 mm, 1.71749 mm]
-  specimen.layout_seed: [0, 1, 2, 3]
+  specimen.sphere_radius: [2.57623 mm, 1.71749 mm, 1.28812 mm]
+  specimen.layout_seed: [0, 1, 2, 3, 4, 5, 6, 7]
 design: {kind: grid}

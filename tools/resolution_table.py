@@ -14,7 +14,11 @@ One row per case: the radius (and layout seed), the particle and bond counts, th
   bending:     peak force and the tool travel at the peak;
   compression: force at 30 % and at 75 % deflection.
 The test is read from each case's summary.json (the figures it has). --edge and --diameter as
-in tools/validation_stats.py. Needs Debian's python3-h5py and python3-numpy.
+in tools/validation_stats.py. Given two or more cut sweeps over layout seeds (one per blade), it
+also compares every pair at each radius both ran: the difference of the crossing's means against
+the larger of the two spreads (max - min over the layouts) and the larger standard deviation;
+"apart" when the difference exceeds three spreads (the criterion of docs/validation.md §4).
+Needs Debian's python3-h5py and python3-numpy.
 """
 
 import argparse
@@ -128,6 +132,7 @@ def main():
     ap.add_argument("--markdown", action="store_true", help="a Markdown table")
     a = ap.parse_args()
     edge = np.array([float(v) for v in a.edge.split(",")]) * 1e-3
+    layouts = {}  # sweep folder name -> {radius (mm): [crossing work (J) of each layout]}, cut sweeps over seeds
     for d in a.dirs:
         rows = rows_of(d, edge, 0.5 * a.diameter * 1e-3)
         kind = next((r["kind"] for r in rows if "kind" in r), None)
@@ -146,14 +151,63 @@ def main():
                 print("  ".join(v.rjust(w[i]) for i, v in enumerate(c)))
         if seeds and kind == "cut":
             # The spread of layouts at each radius: mean and (max - min) of the crossing's work.
+            name = os.path.basename(os.path.normpath(d))
+            layouts[name] = {}
             for radius in sorted({r["r_mm"] for r in rows}, reverse=True):
                 w = [r["crossing_J"] for r in rows if r["r_mm"] == radius and "crossing_J" in r]
                 if w:
-                    print(f"  r = {radius:.3g} mm: crossing {np.mean(w):.3f} J over {len(w)} layouts, "
-                          f"spread (max - min) {max(w) - min(w):.3f} J, standard deviation {np.std(w, ddof=1) if len(w) > 1 else 0:.3f} J")
+                    layouts[name][radius] = w
+                    wall = [r["wall_s"] for r in rows if r["r_mm"] == radius and "crossing_J" in r]
+                    print(f"  r = {radius:.3g} mm: crossing {np.mean(w):.3f} J over {len(w)} layouts "
+                          f"({min(w):.3f} - {max(w):.3f} J), spread (max - min) {max(w) - min(w):.3f} J, "
+                          f"standard deviation {np.std(w, ddof=1) if len(w) > 1 else 0:.3f} J; "
+                          f"wall time {np.mean(wall):.3g} s a case on average")
         for r in rows:
             if not str(r.get("status", "")).startswith("completed"):
                 print(f"  r = {r['r_mm']:.5g} mm: {r.get('status')}")
+    if len(layouts) > 1:
+        compare_blades(layouts, a.markdown)
+
+
+def ratio(a, b, digits):
+    """a / b, or 0 for two equal results (a = b = 0), or inf for a difference with no spread."""
+    return f"{a / b:.{digits}f}" if b > 0 else ("0" if a == 0 else "inf")
+
+
+def compare_blades(layouts, markdown):
+    """Every pair of seeded cut sweeps at each radius both have (two layouts at least each): the
+    difference of the crossing's mean work against the larger spread and standard deviation."""
+    head = ["r (mm)", "blades", "means (J)", "difference (J)", "larger spread (J)", "in spreads",
+            "larger std. dev. (J)", "in std. devs", "apart (> 3 spreads)"]
+    cells = [head]
+    names = list(layouts)
+    # The folders' common start left out (resolution_seeds_wedge, ..._serrated: wedge, serrated).
+    common = os.path.commonprefix(names)
+    common = common[:common.rfind("_") + 1]  # up to a whole word: wedge and wedge20 stay apart
+    short = {n: n[len(common):] or n for n in names}
+    radii = sorted({r for w in layouts.values() for r in w}, reverse=True)
+    for radius in radii:
+        for i in range(len(names)):
+            for j in range(i + 1, len(names)):
+                wa, wb = layouts[names[i]].get(radius), layouts[names[j]].get(radius)
+                if not wa or not wb or len(wa) < 2 or len(wb) < 2:
+                    continue
+                diff = abs(np.mean(wa) - np.mean(wb))
+                spread = max(max(wa) - min(wa), max(wb) - min(wb))
+                sd = max(np.std(wa, ddof=1), np.std(wb, ddof=1))
+                cells.append([fmt(radius), f"{short[names[i]]} - {short[names[j]]}", f"{np.mean(wa):.3f}, {np.mean(wb):.3f}",
+                              f"{diff:.3f}", f"{spread:.3f}", ratio(diff, spread, 2), f"{sd:.3f}", ratio(diff, sd, 1),
+                              "yes" if diff > 3 * spread else "no"])
+    print("the blades' crossing work, pair by pair")
+    if markdown:
+        for k, c in enumerate(cells):
+            print("| " + " | ".join(c) + " |")
+            if k == 0:
+                print("|" + "---|" * len(c))
+    else:
+        w = [max(len(c[k]) for c in cells) for k in range(len(head))]
+        for c in cells:
+            print("  ".join(v.rjust(w[k]) for k, v in enumerate(c)))
 
 
 if __name__ == "__main__":
