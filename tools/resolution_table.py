@@ -12,7 +12,9 @@ One row per case: the radius (and layout seed), the particle and bond counts, th
                and after (the phases of tools/validation_stats.py cut), the peak force, the
                peak while crossing, bonds broken;
   bending:     peak force and the tool travel at the peak;
-  compression: force at 30 % and at 75 % deflection.
+  compression: force at 30 % and at 75 % deflection, and the largest force up to 30 % with the
+               deflection where it is reached (the bark ring's peak before it gives way: the
+               study's curve has a plateau there), from the case's *_curve.csv.
 The test is read from each case's summary.json (the figures it has). --edge and --diameter as
 in tools/validation_stats.py. Given two or more cut sweeps over layout seeds (one per blade), it
 also compares every pair at each radius both ran: the difference of the crossing's means against
@@ -71,6 +73,19 @@ def cut_phases(case_dir, edge, half):
     return work(t >= 0), work(crossing), work(~crossing), peak_crossing
 
 
+def compression_peak(case_dir, up_to_pct):
+    """(largest force in N, its deflection in %) of the compression curve up to up_to_pct, or None."""
+    curves = sorted(glob.glob(os.path.join(case_dir, "*_curve.csv")))
+    if not curves:
+        return None
+    a = np.loadtxt(curves[0], delimiter=",", skiprows=1, ndmin=2)  # deflection_pct, force_N, ...
+    upto = a[a[:, 0] <= up_to_pct]
+    if len(upto) == 0:
+        return None
+    k = int(np.argmax(upto[:, 1]))
+    return float(upto[k, 1]), float(upto[k, 0])
+
+
 def fmt(v, digits=3):
     if v is None or (isinstance(v, float) and not np.isfinite(v)):
         return "-"
@@ -111,6 +126,9 @@ def rows_of(results_dir, edge, half):
             r["kind"] = "compression"
             r["f30_N"] = s.get("force_at_30pct_N")
             r["f75_N"] = s.get("force_at_75pct_N")
+            peak = compression_peak(case_dir, 30.0)
+            if peak:
+                r["peak30_N"], r["peak30_pct"] = peak
         out.append(r)
     return out
 
@@ -119,7 +137,8 @@ COLUMNS = {
     "cut": [("work_J", "cut work (J)"), ("crossing_J", "crossing (J)"), ("after_J", "after (J)"),
             ("peak_N", "peak (N)"), ("peak_crossing_N", "peak crossing (N)"), ("broken", "bonds broken")],
     "bending": [("peak_N", "peak (N)"), ("at_peak_mm", "at peak (mm)"), ("broken", "bonds broken")],
-    "compression": [("f30_N", "F at 30 % (N)"), ("f75_N", "F at 75 % (N)"), ("broken", "bonds broken")],
+    "compression": [("f30_N", "F at 30 % (N)"), ("f75_N", "F at 75 % (N)"), ("peak30_N", "peak to 30 % (N)"),
+                    ("peak30_pct", "at (%)"), ("broken", "bonds broken")],
 }
 COMMON = [("r_mm", "r (mm)"), ("particles", "particles"), ("bonds", "bonds"), ("dt_us", "dt (us)"), ("steps", "steps")]
 

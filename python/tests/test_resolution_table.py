@@ -92,3 +92,25 @@ def test_no_summary_is_reported_by_its_status(tmp_path):
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert "r = 1 mm: failed: x" in done.stdout, done.stdout
+
+
+def test_compression_rows_with_the_peak_up_to_thirty_percent(tmp_path):
+    # A made-up compression case: the force rises to 120 N at 10 %, falls to 5 N at 30 % and
+    # rises again to 400 N at 75 %; the peak up to 30 % is the 120 N at 10 %, not the 400 N.
+    root = tmp_path / "sweep"
+    case = root / "cases" / "1"
+    os.makedirs(case)
+    curve = [(0.0, 0.0), (10.0, 120.0), (20.0, 30.0), (30.0, 5.0), (50.0, 200.0), (75.0, 400.0)]
+    (case / "side_compression_curve.csv").write_text(
+        "deflection_pct,force_N,displacement_m\n" + "".join(f"{d},{f},{d * 1e-4}\n" for d, f in curve))
+    (case / "summary.json").write_text(json.dumps({
+        "status": "completed", "particle_count": 10, "bond_count": 20, "time_step_s": 1e-6, "steps": 100,
+        "bonds_broken": 3, "force_at_30pct_N": 5.0, "force_at_75pct_N": 400.0}))
+    (root / "results.csv").write_text("case,specimen.sphere_radius [m],status,wall_time_s\n1,0.001,completed,4\n")
+    done = subprocess.run([sys.executable, os.path.join(REPO, "tools", "resolution_table.py"), str(root), "--markdown"],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    (row,) = [line for line in done.stdout.splitlines() if line.startswith("| 1 |")]
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    # r, particles, bonds, dt, steps, F at 30 %, F at 75 %, peak to 30 %, at (%), broken, wall
+    assert cells[5:11] == ["5", "400", "120", "10", "3", "4"], cells
