@@ -24,6 +24,7 @@
 #include "apps/output_folder.h"
 #include "apps/output_h5.h"
 #include "apps/runner.h"
+#include "apps/scenario_yaml.h"
 #include "apps/state_watch.h"
 #include "dem/dem.h"
 #include "dem/world_state.h"
@@ -289,48 +290,11 @@ TEST(Status, ErrorMessagesOfTheSmallFilesNameTheSystemsReason) {
   }
 }
 
-// A dynamic part far from its hinge: swinging at 1e300 rad/s its centre moves at 1e310 m/s.
-// (Not a position of 1e308 m: a vector whose length overflows is refused by the reader.)
-TEST(Watch, ANonFiniteBodyStopsTheRunFailedWithWhatAndWhen) {
-  const ScratchDir scratch("agridem_rel_nonfinite");
-  const fs::path& dir = scratch.path();
+// A hinged arm loaded from a valid file, then given in the definition a state the reader
+// refuses (docs/scenarios.md: a pivot within 100 specimen sizes of its part, an angular speed
+// within 1e5 rad/s), so that the run's own watch is what stops it: in-process, as the CLI runs.
+RunReport runFlungArm(const fs::path& dir, const dem::Vec3& position, double angularVelocity, std::string& log) {
   writeFile(dir / "fling.yaml", R"(
-materials:
-  grain: {density: 1200 kg/m^3, shear_modulus: 10 MPa, poisson: 0.25}
-  steel: {density: 7850 kg/m^3, youngs_modulus: 210 GPa, poisson: 0.3}
-templates:
-  ball: {type: sphere, radius: 2.5 mm, material: grain}
-specimen:
-  type: particles
-  particles:
-    - {template: ball, position: [0, 0, 0.02]}
-parts:
-  arm:
-    mesh: )" + kSource + R"(/meshes/charpy_blade.stl
-    unit: mm
-    material: steel
-    motion: dynamic
-    density: 7850 kg/m^3
-    position: [1e10, 0, 0.815]
-    hinge:
-      pivot: [0, 0, 0.815]
-      axis: [0, -1, 0]
-      initial_angular_velocity: 1e300
-solver: {time_step: auto, duration: 10 ms}
-)");
-  const Result r = runCli("run " + (dir / "fling.yaml").string() + " -q -o " + (dir / "out").string());
-  EXPECT_EQ(r.exitCode, kExitNumerical) << r.output;
-  EXPECT_NE(r.output.find("non-finite state of body 'arm': velocity = "), std::string::npos) << r.output;
-  const std::string status = summaryStatus(dir / "out");
-  EXPECT_EQ(status.rfind("failed: non-finite state at t = 0 s (step 0): body 'arm': velocity", 0), 0u) << status;
-  EXPECT_EQ(readResultAttribute((dir / "out/fling.h5").string(), "status"), status);
-}
-
-// The hinge's start velocity so large that the arm's kinetic energy overflows: the ledger.
-TEST(Watch, ANonFiniteLedgerTermStopsTheRun) {
-  const ScratchDir scratch("agridem_rel_ledger");
-  const fs::path& dir = scratch.path();
-  writeFile(dir / "spin.yaml", R"(
 materials:
   grain: {density: 1200 kg/m^3, shear_modulus: 10 MPa, poisson: 0.25}
   steel: {density: 7850 kg/m^3, youngs_modulus: 210 GPa, poisson: 0.3}
@@ -351,11 +315,42 @@ parts:
     hinge:
       pivot: [0, 0, 0.815]
       axis: [0, -1, 0]
-      initial_angular_velocity: 1e200
+      initial_angular_velocity: 1
 solver: {time_step: auto, duration: 10 ms}
 )");
-  const Result r = runCli("run " + (dir / "spin.yaml").string() + " -q -o " + (dir / "out").string());
-  EXPECT_EQ(r.exitCode, kExitNumerical) << r.output;
+  ScenarioDef def = loadScenario((dir / "fling.yaml").string());
+  def.parts.at(0).position = position;
+  def.parts.at(0).initialAngularVelocity = angularVelocity;
+  RunOptions opt;
+  opt.outputDir = (dir / "out").string();
+  opt.quiet = true;
+  std::ostringstream out;
+  opt.log = &out;
+  const RunReport r = runScenario(def, opt);
+  log = out.str() + r.message;
+  return r;
+}
+
+// A dynamic part far from its hinge: swinging at 1e300 rad/s its centre moves at 1e310 m/s.
+TEST(Watch, ANonFiniteBodyStopsTheRunFailedWithWhatAndWhen) {
+  const ScratchDir scratch("agridem_rel_nonfinite");
+  const fs::path& dir = scratch.path();
+  std::string log;
+  const RunReport r = runFlungArm(dir, dem::Vec3(1e10, 0, 0.815), 1e300, log);
+  EXPECT_EQ(r.exitCode, kExitNumerical) << log;
+  EXPECT_NE(log.find("non-finite state of body 'arm': velocity = "), std::string::npos) << log;
+  const std::string status = summaryStatus(dir / "out");
+  EXPECT_EQ(status.rfind("failed: non-finite state at t = 0 s (step 0): body 'arm': velocity", 0), 0u) << status;
+  EXPECT_EQ(readResultAttribute((dir / "out/fling.h5").string(), "status"), status);
+}
+
+// The hinge's start velocity so large that the arm's kinetic energy overflows: the ledger.
+TEST(Watch, ANonFiniteLedgerTermStopsTheRun) {
+  const ScratchDir scratch("agridem_rel_ledger");
+  const fs::path& dir = scratch.path();
+  std::string log;
+  const RunReport r = runFlungArm(dir, dem::Vec3(0, 0, 0.815), 1e200, log);
+  EXPECT_EQ(r.exitCode, kExitNumerical) << log;
   const std::string status = summaryStatus(dir / "out");
   EXPECT_EQ(status, "failed: non-finite state at t = 0 s (step 0): energy ledger: body_kinetic = inf J") << status;
 }
