@@ -33,6 +33,9 @@ constexpr double kExtentMargin = 0.5;
 /// keeps the base margin (it expires the lists at about half the bulk's time).
 constexpr double kBulkSpeedQuantile = 0.9;
 constexpr double kWideSpeedRatio = 2.0;
+/// The box and plane pretests of a wall candidate (buildWallList) are widened by this factor,
+/// so that their round-off can never drop a (sphere, triangle) that the exact distance keeps.
+constexpr double kPretestSlack = 1.0 + 1e-9;
 
 /// Cell coordinate along one axis, clamped to [0, dims - 1] before the conversion to int (a
 /// far stray would overflow an int). Clamping is monotone and does not increase the distance
@@ -252,8 +255,20 @@ void buildPairList(WorldState& s) {
   std::vector<int> newStart(sphereCount + 1, 0);
   std::vector<int>& newOther = s.scratchOther;
   newOther.clear();
+  // The bonded partners j > i of row i are marked (bondedMark[j] == i) from excludedPairs,
+  // sorted by (lo, hi), as the rows go: a candidate costs one load instead of a binary search
+  // of all bonded pairs. The same pairs are left out as by isExcluded.
+  std::vector<int>& bondedMark = s.scratchStart;  // binSpheres' cursor, done with
+  bondedMark.assign(sphereCount, -1);
+  size_t bondedCursor = 0;
   for (int i = 0; i < sphereCount; ++i) {
     const size_t segmentBegin = newOther.size();
+    for (; bondedCursor < s.excludedPairs.size() && static_cast<int>(s.excludedPairs[bondedCursor] >> 32) <= i;
+         ++bondedCursor) {
+      if (static_cast<int>(s.excludedPairs[bondedCursor] >> 32) == i) {
+        bondedMark[static_cast<size_t>(s.excludedPairs[bondedCursor] & 0xffffffffu)] = i;
+      }
+    }
     if (!s.sphereWide[i] && s.sphereActive[i]) {
       const Vec3& pi = s.spherePos[i];
       const double ri = s.radius[i];
@@ -268,7 +283,7 @@ void buildPairList(WorldState& s) {
               if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
               const double reach = ri + s.radius[j] + skin;
               if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
-              if (isExcluded(s, i, j)) continue;
+              if (bondedMark[static_cast<size_t>(j)] == i) continue;  // bonded: isExcluded(s, i, j)
               newOther.push_back(j);
             }
           }
@@ -355,24 +370,36 @@ void buildWallList(WorldState& s) {
       const Vec3 triHi = wall.vertices[tri[0]].cwiseMax(wall.vertices[tri[1]]).cwiseMax(wall.vertices[tri[2]]);
       const Vec3 lo = triLo - Vec3::Constant(inflate);
       const Vec3 hi = triHi + Vec3::Constant(inflate);
-      std::array<int, 3> c0{}, c1{};
-      bool outside = false;
-      for (int a = 0; a < 3; ++a) {
-        if (hi[a] < s.sphereBoundsLo[a] || lo[a] > s.sphereBoundsHi[a]) outside = true;
-        c0[a] = cellCoord(s, lo[a], a);
-        c1[a] = cellCoord(s, hi[a], a);
-      }
       Vec3 closest;
-      for (int z = c0[2]; z <= c1[2] && !outside; ++z) {
-        for (int y = c0[1]; y <= c1[1]; ++y) {
-          for (int x = c0[0]; x <= c1[0]; ++x) {
-            const int cell = cellIndex(s, x, y, z);
-            for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
-              const int i = s.cellSpheres[k];
-              if (s.sphereWide[i]) continue;
-              const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
-              if (wallFeatureDistanceSquared(wall, t, s.spherePos[i], &closest) < reach * reach) {
-                found.push_back({i, w, t});
+      // Most of a mesh (the Charpy arm's hub and rim) is far from the spheres: the box test
+      // first, before any cell is looked at.
+      const bool outside = (hi.array() < s.sphereBoundsLo.array()).any() || (lo.array() > s.sphereBoundsHi.array()).any();
+      if (!outside) {
+        std::array<int, 3> c0{}, c1{};
+        for (int a = 0; a < 3; ++a) {
+          c0[a] = cellCoord(s, lo[a], a);
+          c1[a] = cellCoord(s, hi[a], a);
+        }
+        const Vec3& triPoint = wall.vertices[tri[0]];
+        const Vec3& normal = wall.faceNormals[t];  // unit; all turned above (turnAllFaceNormals)
+        for (int z = c0[2]; z <= c1[2]; ++z) {
+          for (int y = c0[1]; y <= c1[1]; ++y) {
+            for (int x = c0[0]; x <= c1[0]; ++x) {
+              const int cell = cellIndex(s, x, y, z);
+              for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
+                const int i = s.cellSpheres[k];
+                if (s.sphereWide[i]) continue;
+                const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
+                const Vec3& p = s.spherePos[i];
+                // A triangle is no closer than its box and its plane: a centre farther than
+                // the reach from either is no candidate, without the closest-point search. The
+                // relative 1e-9 (a picometre on a millimetre) is far above the round-off of
+                // these tests, so they never drop a candidate the exact distance keeps.
+                const double bound = kPretestSlack * reach;
+                if ((p.array() < triLo.array() - bound).any() || (p.array() > triHi.array() + bound).any()) continue;
+                const double h = (p - triPoint).dot(normal);
+                if (h * h > bound * bound) continue;
+                if (wallFeatureDistanceSquared(wall, t, p, &closest) < reach * reach) found.push_back({i, w, t});
               }
             }
           }
