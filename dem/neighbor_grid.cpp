@@ -274,18 +274,18 @@ void buildPairList(WorldState& s) {
       const double ri = s.radius[i];
       const int oi = s.owner[i];
       const auto c = cellCoords(s, pi);
+      const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, s.gridDims[0] - 1);
       for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, s.gridDims[2] - 1); ++z) {
         for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, s.gridDims[1] - 1); ++y) {
-          for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, s.gridDims[0] - 1); ++x) {
-            const int cell = cellIndex(s, x, y, z);
-            for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
-              const int j = s.cellSpheres[k];
-              if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
-              const double reach = ri + s.radius[j] + skin;
-              if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
-              if (bondedMark[static_cast<size_t>(j)] == i) continue;  // bonded: isExcluded(s, i, j)
-              newOther.push_back(j);
-            }
+          // The cells x0..x1 of one row are contiguous in cellSpheres: one range.
+          const int kEnd = s.cellStart[cellIndex(s, x1, y, z) + 1];
+          for (int k = s.cellStart[cellIndex(s, x0, y, z)]; k < kEnd; ++k) {
+            const int j = s.cellSpheres[k];
+            if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
+            const double reach = ri + s.radius[j] + skin;
+            if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
+            if (bondedMark[static_cast<size_t>(j)] == i) continue;  // bonded: isExcluded(s, i, j)
+            newOther.push_back(j);
           }
         }
       }
@@ -348,8 +348,17 @@ void buildWallList(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
   for (WallState& w : s.walls) turnAllFaceNormals(w);
   std::vector<int> wideSpheres;
-  for (int i = 0; i < sphereCount; ++i)
-    if (s.sphereWide[i]) wideSpheres.push_back(i);
+  // The box of the wide spheres' centres, each widened by its reach r_i + 2 h_i: a triangle
+  // whose box misses it has no wide candidate (the test of every wide sphere against each of
+  // a mesh's triangles is skipped).
+  Vec3 wideLo = Vec3::Constant(std::numeric_limits<double>::infinity()), wideHi = -wideLo;
+  for (int i = 0; i < sphereCount; ++i) {
+    if (!s.sphereWide[i]) continue;
+    wideSpheres.push_back(i);
+    const double reach = kPretestSlack * (s.radius[i] + 2.0 * s.sphereMargin[i]);
+    wideLo = wideLo.cwiseMin(s.spherePos[i] - Vec3::Constant(reach));
+    wideHi = wideHi.cwiseMax(s.spherePos[i] + Vec3::Constant(reach));
+  }
   struct Candidate { int sphere, wall, triangle; };
   std::vector<Candidate> found;
   for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
@@ -384,27 +393,28 @@ void buildWallList(WorldState& s) {
         const Vec3& normal = wall.faceNormals[t];  // unit; all turned above (turnAllFaceNormals)
         for (int z = c0[2]; z <= c1[2]; ++z) {
           for (int y = c0[1]; y <= c1[1]; ++y) {
-            for (int x = c0[0]; x <= c1[0]; ++x) {
-              const int cell = cellIndex(s, x, y, z);
-              for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
-                const int i = s.cellSpheres[k];
-                if (s.sphereWide[i]) continue;
-                const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
-                const Vec3& p = s.spherePos[i];
-                // A triangle is no closer than its box and its plane: a centre farther than
-                // the reach from either is no candidate, without the closest-point search. The
-                // relative 1e-9 (a picometre on a millimetre) is far above the round-off of
-                // these tests, so they never drop a candidate the exact distance keeps.
-                const double bound = kPretestSlack * reach;
-                if ((p.array() < triLo.array() - bound).any() || (p.array() > triHi.array() + bound).any()) continue;
-                const double h = (p - triPoint).dot(normal);
-                if (h * h > bound * bound) continue;
-                if (wallFeatureDistanceSquared(wall, t, p, &closest) < reach * reach) found.push_back({i, w, t});
-              }
+            // The cells of one row of x are contiguous in cellSpheres: one range.
+            const int kBegin = s.cellStart[cellIndex(s, c0[0], y, z)];
+            const int kEnd = s.cellStart[cellIndex(s, c1[0], y, z) + 1];
+            for (int k = kBegin; k < kEnd; ++k) {
+              const int i = s.cellSpheres[k];
+              if (s.sphereWide[i]) continue;
+              const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
+              const Vec3& p = s.spherePos[i];
+              // A triangle is no closer than its box and its plane: a centre farther than
+              // the reach from either is no candidate, without the closest-point search. The
+              // relative 1e-9 (a picometre on a millimetre) is far above the round-off of
+              // these tests, so they never drop a candidate the exact distance keeps.
+              const double bound = kPretestSlack * reach;
+              if ((p.array() < triLo.array() - bound).any() || (p.array() > triHi.array() + bound).any()) continue;
+              const double h = (p - triPoint).dot(normal);
+              if (h * h > bound * bound) continue;
+              if (wallFeatureDistanceSquared(wall, t, p, &closest) < reach * reach) found.push_back({i, w, t});
             }
           }
         }
       }
+      if ((triHi.array() < wideLo.array()).any() || (triLo.array() > wideHi.array()).any()) continue;
       for (const int i : wideSpheres) {
         const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
         const Vec3& p = s.spherePos[i];
