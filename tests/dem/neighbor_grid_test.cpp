@@ -431,5 +431,86 @@ TEST(NeighborGrid, MaxSkinFactorBelowOneIsRefused) {
   }
 }
 
+/// The wall candidates just built are exactly the (sphere, triangle or plane) pairs within
+/// r_i + 2 h_i at the build (the spheres at spherePosAtWallBuild, the walls at their vertices
+/// of then): none missing and none more, so the box and plane pretests, the culling of the
+/// triangles far from the spheres and the wide spheres' box drop nothing and add nothing.
+/// Returns the number of candidates.
+size_t expectWallListExact(const WorldState& s, int step) {
+  const int n = static_cast<int>(s.spherePos.size());
+  size_t expected = 0;
+  for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
+    WallState wall = s.walls[w];
+    wall.vertices = wall.verticesAtBuild;  // the triangles where the build saw them
+    const int triangles = wall.isPlane ? 1 : static_cast<int>(wall.triangles.size());
+    for (int i = 0; i < n; ++i) {
+      if (!s.sphereActive[i]) continue;
+      const Vec3& p = s.spherePosAtWallBuild[i];
+      const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
+      for (int t = 0; t < triangles; ++t) {
+        const int tri = wall.isPlane ? -1 : t;
+        // The build's own tests: |h| < reach for a plane, d^2 < reach^2 for a triangle.
+        double d2 = 0.0;
+        bool within = false;
+        if (wall.isPlane) {
+          const double h = std::abs((p - wall.planePointAtBuild).dot(wall.planeNormalAtBuild));
+          d2 = h * h;
+          within = h < reach;
+        } else {
+          Vec3 closest;
+          d2 = wallFeatureDistanceSquared(wall, tri, p, &closest);
+          within = d2 < reach * reach;
+        }
+        int listed = 0;
+        for (int k = s.wallCandStart[i]; k < s.wallCandStart[i + 1]; ++k)
+          listed += s.wallCandWall[k] == w && s.wallCandTri[k] == tri;
+        EXPECT_EQ(listed, within ? 1 : 0) << "sphere " << i << " wall " << w << " triangle " << tri << " at step "
+                                          << step << ": distance " << std::sqrt(d2) << " m, reach " << reach << " m";
+        expected += within ? 1 : 0;
+      }
+    }
+  }
+  EXPECT_EQ(s.wallCandTri.size(), expected) << "step " << step;
+  return expected;
+}
+
+TEST(NeighborGrid, WallCandidatesAreExactlyThoseWithinReachAtTheirBuild) {
+  // A turning meshed ram over a lattice (refreshes of the wall list alone) and a pile with a
+  // fast sphere and a stray over a meshed floor (wide spheres, whole rebuilds).
+  int builds = 0;
+  size_t mostCandidates = 0;
+  {
+    World lists(latticeUnderFastRam());
+    int64_t refreshesSeen = 0;
+    for (int step = 1; step <= 1200; ++step) {
+      moveRam(lists);
+      ASSERT_EQ(lists.step(), kStepOk) << lists.statusMessage();
+      const WorldState& s = lists.stateUnchecked();
+      if (s.wallListRefreshCount == refreshesSeen) continue;
+      refreshesSeen = s.wallListRefreshCount;
+      mostCandidates = std::max(mostCandidates, expectWallListExact(s, step));
+      ++builds;
+    }
+  }
+  bool sawWide = false;
+  {
+    World lists(pileWithFastSphereAndStray());
+    int rebuildsSeen = 0;
+    for (int step = 1; step <= 1500; ++step) {
+      moveLid(lists, 0.5);
+      ASSERT_EQ(lists.step(), kStepOk) << lists.statusMessage();
+      const WorldState& s = lists.stateUnchecked();
+      if (lists.profile().rebuildCount == rebuildsSeen) continue;
+      rebuildsSeen = lists.profile().rebuildCount;
+      mostCandidates = std::max(mostCandidates, expectWallListExact(s, step));
+      sawWide = sawWide || std::any_of(s.sphereWide.begin(), s.sphereWide.end(), [](uint8_t w) { return w != 0; });
+      ++builds;
+    }
+  }
+  EXPECT_GE(builds, 10);
+  EXPECT_GE(mostCandidates, 50u);  // the checks saw lists of some size
+  EXPECT_TRUE(sawWide);
+}
+
 }  // namespace
 }  // namespace dem
