@@ -36,6 +36,10 @@ constexpr double kWideSpeedRatio = 2.0;
 /// The box and plane pretests of a wall candidate (buildWallList) are widened by this factor,
 /// so that their round-off can never drop a (sphere, triangle) that the exact distance keeps.
 constexpr double kPretestSlack = 1.0 + 1e-9;
+/// A bound, generous by more than ten, on the angular error (rad) of a face normal times the
+/// sine of its triangle's angle: the round-off of the cross product, its normalisation and
+/// the turn into the world frame.
+constexpr double kNormalRoundOff = 1e-14;
 
 /// Cell coordinate along one axis, clamped to [0, dims - 1] before the conversion to int (a
 /// far stray would overflow an int). Clamping is monotone and does not increase the distance
@@ -391,6 +395,16 @@ void buildWallList(WorldState& s) {
         }
         const Vec3& triPoint = wall.vertices[tri[0]];
         const Vec3& normal = wall.faceNormals[t];  // unit; all turned above (turnAllFaceNormals)
+        // The face normal's direction is good to a few round-offs of its cross product over
+        // the sine of the triangle's angle (a sliver's normal is poor): the plane test is
+        // widened by that error times the largest distance of a centre that passes the box
+        // test from the triangle's vertex (the inflated box's diagonal); none for a triangle
+        // of zero area.
+        const Vec3 edge1 = wall.vertices[tri[1]] - triPoint, edge2 = wall.vertices[tri[2]] - triPoint;
+        const double doubleArea = edge1.cross(edge2).norm();
+        const double planeSlack = doubleArea > 0.0
+                                      ? kNormalRoundOff * edge1.norm() * edge2.norm() / doubleArea * (hi - lo).norm()
+                                      : std::numeric_limits<double>::infinity();
         for (int z = c0[2]; z <= c1[2]; ++z) {
           for (int y = c0[1]; y <= c1[1]; ++y) {
             // The cells of one row of x are contiguous in cellSpheres: one range.
@@ -408,7 +422,8 @@ void buildWallList(WorldState& s) {
               const double bound = kPretestSlack * reach;
               if ((p.array() < triLo.array() - bound).any() || (p.array() > triHi.array() + bound).any()) continue;
               const double h = (p - triPoint).dot(normal);
-              if (h * h > bound * bound) continue;
+              const double planeBound = bound + planeSlack;
+              if (h * h > planeBound * planeBound) continue;
               if (wallFeatureDistanceSquared(wall, t, p, &closest) < reach * reach) found.push_back({i, w, t});
             }
           }
