@@ -33,6 +33,13 @@ constexpr double kExtentMargin = 0.5;
 /// keeps the base margin (it expires the lists at about half the bulk's time).
 constexpr double kBulkSpeedQuantile = 0.9;
 constexpr double kWideSpeedRatio = 2.0;
+/// The box and plane pretests of a wall candidate (buildWallList) are widened by this factor,
+/// so that their round-off can never drop a (sphere, triangle) that the exact distance keeps.
+constexpr double kPretestSlack = 1.0 + 1e-9;
+/// A bound, generous by more than ten, on the angular error (rad) of a face normal times the
+/// sine of its triangle's angle: the round-off of the cross product, its normalisation and
+/// the turn into the world frame.
+constexpr double kNormalRoundOff = 1e-14;
 
 /// Cell coordinate along one axis, clamped to [0, dims - 1] before the conversion to int (a
 /// far stray would overflow an int). Clamping is monotone and does not increase the distance
@@ -252,25 +259,37 @@ void buildPairList(WorldState& s) {
   std::vector<int> newStart(sphereCount + 1, 0);
   std::vector<int>& newOther = s.scratchOther;
   newOther.clear();
+  // The bonded partners j > i of row i are marked (bondedMark[j] == i) from excludedPairs,
+  // sorted by (lo, hi), as the rows go: a candidate costs one load instead of a binary search
+  // of all bonded pairs. The same pairs are left out as by isExcluded.
+  std::vector<int>& bondedMark = s.scratchStart;  // binSpheres' cursor, done with
+  bondedMark.assign(sphereCount, -1);
+  size_t bondedCursor = 0;
   for (int i = 0; i < sphereCount; ++i) {
     const size_t segmentBegin = newOther.size();
+    for (; bondedCursor < s.excludedPairs.size() && static_cast<int>(s.excludedPairs[bondedCursor] >> 32) <= i;
+         ++bondedCursor) {
+      if (static_cast<int>(s.excludedPairs[bondedCursor] >> 32) == i) {
+        bondedMark[static_cast<size_t>(s.excludedPairs[bondedCursor] & 0xffffffffu)] = i;
+      }
+    }
     if (!s.sphereWide[i] && s.sphereActive[i]) {
       const Vec3& pi = s.spherePos[i];
       const double ri = s.radius[i];
       const int oi = s.owner[i];
       const auto c = cellCoords(s, pi);
+      const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, s.gridDims[0] - 1);
       for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, s.gridDims[2] - 1); ++z) {
         for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, s.gridDims[1] - 1); ++y) {
-          for (int x = std::max(c[0] - 1, 0); x <= std::min(c[0] + 1, s.gridDims[0] - 1); ++x) {
-            const int cell = cellIndex(s, x, y, z);
-            for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
-              const int j = s.cellSpheres[k];
-              if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
-              const double reach = ri + s.radius[j] + skin;
-              if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
-              if (isExcluded(s, i, j)) continue;
-              newOther.push_back(j);
-            }
+          // The cells x0..x1 of one row are contiguous in cellSpheres: one range.
+          const int kEnd = s.cellStart[cellIndex(s, x1, y, z) + 1];
+          for (int k = s.cellStart[cellIndex(s, x0, y, z)]; k < kEnd; ++k) {
+            const int j = s.cellSpheres[k];
+            if (j <= i || s.owner[j] == oi || s.sphereWide[j]) continue;
+            const double reach = ri + s.radius[j] + skin;
+            if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
+            if (bondedMark[static_cast<size_t>(j)] == i) continue;  // bonded: isExcluded(s, i, j)
+            newOther.push_back(j);
           }
         }
       }
@@ -333,8 +352,17 @@ void buildWallList(WorldState& s) {
   const int sphereCount = static_cast<int>(s.spherePos.size());
   for (WallState& w : s.walls) turnAllFaceNormals(w);
   std::vector<int> wideSpheres;
-  for (int i = 0; i < sphereCount; ++i)
-    if (s.sphereWide[i]) wideSpheres.push_back(i);
+  // The box of the wide spheres' centres, each widened by its reach r_i + 2 h_i: a triangle
+  // whose box misses it has no wide candidate (the test of every wide sphere against each of
+  // a mesh's triangles is skipped).
+  Vec3 wideLo = Vec3::Constant(std::numeric_limits<double>::infinity()), wideHi = -wideLo;
+  for (int i = 0; i < sphereCount; ++i) {
+    if (!s.sphereWide[i]) continue;
+    wideSpheres.push_back(i);
+    const double reach = kPretestSlack * (s.radius[i] + 2.0 * s.sphereMargin[i]);
+    wideLo = wideLo.cwiseMin(s.spherePos[i] - Vec3::Constant(reach));
+    wideHi = wideHi.cwiseMax(s.spherePos[i] + Vec3::Constant(reach));
+  }
   struct Candidate { int sphere, wall, triangle; };
   std::vector<Candidate> found;
   for (int w = 0; w < static_cast<int>(s.walls.size()); ++w) {
@@ -355,29 +383,53 @@ void buildWallList(WorldState& s) {
       const Vec3 triHi = wall.vertices[tri[0]].cwiseMax(wall.vertices[tri[1]]).cwiseMax(wall.vertices[tri[2]]);
       const Vec3 lo = triLo - Vec3::Constant(inflate);
       const Vec3 hi = triHi + Vec3::Constant(inflate);
-      std::array<int, 3> c0{}, c1{};
-      bool outside = false;
-      for (int a = 0; a < 3; ++a) {
-        if (hi[a] < s.sphereBoundsLo[a] || lo[a] > s.sphereBoundsHi[a]) outside = true;
-        c0[a] = cellCoord(s, lo[a], a);
-        c1[a] = cellCoord(s, hi[a], a);
-      }
       Vec3 closest;
-      for (int z = c0[2]; z <= c1[2] && !outside; ++z) {
-        for (int y = c0[1]; y <= c1[1]; ++y) {
-          for (int x = c0[0]; x <= c1[0]; ++x) {
-            const int cell = cellIndex(s, x, y, z);
-            for (int k = s.cellStart[cell]; k < s.cellStart[cell + 1]; ++k) {
+      // Most of a mesh (the Charpy arm's hub and rim) is far from the spheres: the box test
+      // first, before any cell is looked at.
+      const bool outside = (hi.array() < s.sphereBoundsLo.array()).any() || (lo.array() > s.sphereBoundsHi.array()).any();
+      if (!outside) {
+        std::array<int, 3> c0{}, c1{};
+        for (int a = 0; a < 3; ++a) {
+          c0[a] = cellCoord(s, lo[a], a);
+          c1[a] = cellCoord(s, hi[a], a);
+        }
+        const Vec3& triPoint = wall.vertices[tri[0]];
+        const Vec3& normal = wall.faceNormals[t];  // unit; all turned above (turnAllFaceNormals)
+        // The face normal's direction is good to a few round-offs of its cross product over
+        // the sine of the triangle's angle (a sliver's normal is poor): the plane test is
+        // widened by that error times the largest distance of a centre that passes the box
+        // test from the triangle's vertex (the inflated box's diagonal); none for a triangle
+        // of zero area.
+        const Vec3 edge1 = wall.vertices[tri[1]] - triPoint, edge2 = wall.vertices[tri[2]] - triPoint;
+        const double doubleArea = edge1.cross(edge2).norm();
+        const double planeSlack = doubleArea > 0.0
+                                      ? kNormalRoundOff * edge1.norm() * edge2.norm() / doubleArea * (hi - lo).norm()
+                                      : std::numeric_limits<double>::infinity();
+        for (int z = c0[2]; z <= c1[2]; ++z) {
+          for (int y = c0[1]; y <= c1[1]; ++y) {
+            // The cells of one row of x are contiguous in cellSpheres: one range.
+            const int kBegin = s.cellStart[cellIndex(s, c0[0], y, z)];
+            const int kEnd = s.cellStart[cellIndex(s, c1[0], y, z) + 1];
+            for (int k = kBegin; k < kEnd; ++k) {
               const int i = s.cellSpheres[k];
               if (s.sphereWide[i]) continue;
               const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
-              if (wallFeatureDistanceSquared(wall, t, s.spherePos[i], &closest) < reach * reach) {
-                found.push_back({i, w, t});
-              }
+              const Vec3& p = s.spherePos[i];
+              // A triangle is no closer than its box and its plane: a centre farther than
+              // the reach from either is no candidate, without the closest-point search. The
+              // relative 1e-9 (a picometre on a millimetre) is far above the round-off of
+              // these tests, so they never drop a candidate the exact distance keeps.
+              const double bound = kPretestSlack * reach;
+              if ((p.array() < triLo.array() - bound).any() || (p.array() > triHi.array() + bound).any()) continue;
+              const double h = (p - triPoint).dot(normal);
+              const double planeBound = bound + planeSlack;
+              if (h * h > planeBound * planeBound) continue;
+              if (wallFeatureDistanceSquared(wall, t, p, &closest) < reach * reach) found.push_back({i, w, t});
             }
           }
         }
       }
+      if ((triHi.array() < wideLo.array()).any() || (triLo.array() > wideHi.array()).any()) continue;
       for (const int i : wideSpheres) {
         const double reach = s.radius[i] + 2.0 * s.sphereMargin[i];
         const Vec3& p = s.spherePos[i];
