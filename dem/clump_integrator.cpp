@@ -13,15 +13,17 @@
 // world frame; a.L is constant in the free motion). No iteration; the splitting (kick, exact
 // free turn, kick) is second order and time-reversible as well, and exact for a free clump.
 //
-// The clumps run in blocks of kClumpBlock lanes (SoA rows gathered from the particle state),
-// the lane loops written as straight code so that GCC runs four or eight clumps at once. Each
-// lane iterates until its own w_mid has converged (a lane that has stops changing), so a
-// clump's result does not depend on which clumps share its block. A lane whose turn in the
-// step is 0.01 rad or more, where the series form of exp() would no longer be exact to
-// round-off, is done again by the scalar form with the exact rotation (clumpTurnScalar).
+// The clumps run in blocks of kClumpBlock lanes (SoA rows: dem/clump_lanes.h, kept between the
+// steps, their constants laid out once by classifyClumps), the lane loops written as straight
+// code so that GCC runs four or eight clumps at once. Each lane iterates until its own w_mid has
+// converged (a lane that has stops changing), so a clump's result does not depend on which
+// clumps share its block. A lane whose turn in the step is 0.01 rad or more, where the series
+// form of exp() would no longer be exact to round-off, is done again by the scalar form with
+// the exact rotation (clumpTurnScalar).
 #include <algorithm>
 #include <cmath>
 
+#include "dem/clump_lanes.h"
 #include "dem/lane_math.h"
 #include "dem/parallel.h"
 #include "dem/world_state.h"
@@ -30,8 +32,6 @@ namespace dem {
 
 namespace {
 
-constexpr int kClumpBlock = 32;  ///< clumps a block (also the unit of work of a thread)
-constexpr int kClumpGroup = 8;  ///< lanes per group: one loop of fixed length (as the bond lanes)
 static_assert(kClumpBlock % kClumpGroup == 0);
 constexpr int kMaxSpinIterations = 6;
 /// Convergence of w_mid: |w_k+1 - w_k|^2 <= this times (1 + |w_k+1|^2) (unit: 1, with w in rad/s).
@@ -52,21 +52,6 @@ AGRIDEM_ALWAYS_INLINE Q4 seriesExp(const V3& phi) {
   const double k = 0.5 - angle2 * (1.0 / 48.0) + angle2 * angle2 * (1.0 / 3840.0);
   return {c, k * phi.x, k * phi.y, k * phi.z};
 }
-
-/// The clump data of a block's lanes.
-struct ClumpGather {
-  int laneCount = 0;  ///< whole groups; the lanes past the last clump repeat it (dropped)
-  double qw[kClumpBlock], qx[kClumpBlock], qy[kClumpBlock], qz[kClumpBlock];  ///< q0 in, q out
-  double lx[kClumpBlock], ly[kClumpBlock], lz[kClumpBlock];  ///< L at the half step (kg m^2/s, world)
-  double wx[kClumpBlock], wy[kClumpBlock], wz[kClumpBlock];  ///< guess of w_mid in, w out (rad/s)
-  double inv[6][kClumpBlock];     ///< body-frame I^-1 as xx, yy, zz, xy, xz, yz (1/(kg m^2))
-  double scalar[kClumpBlock];     ///< out: 1 where the lane needs the exact form
-  /// The lanes' ClumpAxis (WorldState::clumpAxes), and how many lanes are axisymmetric.
-  int axisymmetricCount = 0;
-  bool axisymmetric[kClumpBlock] = {};  // initialised: the struct is copied whole (a block of both kinds)
-  double ex[kClumpBlock], ey[kClumpBlock], ez[kClumpBlock];  ///< the axis e (body frame)
-  double invPerp[kClumpBlock], invAxExcess[kClumpBlock];      ///< 1/I_perp, 1/I_ax - 1/I_perp
-};
 
 /// Relative spread of moments, and of products of inertia against the largest moment, below
 /// which a clump counts as axisymmetric. The template's quadrature (dem/templates.cpp) gives a
@@ -95,15 +80,15 @@ ClumpAxis clumpAxisOf(const Mat3& m) {
   return out;
 }
 
-AGRIDEM_ALWAYS_INLINE Q4 laneQuat(const ClumpGather& g, int c) { return {g.qw[c], g.qx[c], g.qy[c], g.qz[c]}; }
-AGRIDEM_ALWAYS_INLINE V3 laneL(const ClumpGather& g, int c) { return {g.lx[c], g.ly[c], g.lz[c]}; }
-AGRIDEM_ALWAYS_INLINE void laneInverse(const ClumpGather& g, int c, double (&m)[6]) {
+AGRIDEM_ALWAYS_INLINE Q4 laneQuat(const ClumpLanes& g, int c) { return {g.qw[c], g.qx[c], g.qy[c], g.qz[c]}; }
+AGRIDEM_ALWAYS_INLINE V3 laneL(const ClumpLanes& g, int c) { return {g.lx[c], g.ly[c], g.lz[c]}; }
+AGRIDEM_ALWAYS_INLINE void laneInverse(const ClumpLanes& g, int c, double (&m)[6]) {
   for (int r = 0; r < 6; ++r) m[r] = g.inv[r][c];
 }
 
 /// The turn of a block's lanes (integrateClumpsHalf1): w_mid by fixed-point iteration, then
 /// q = normalise(exp(dt w_mid) q0) and w = I_world(q)^-1 L. Built for x86-64-v4 and -v3 too.
-AGRIDEM_HOT_CLONES void turnClumpLanes(ClumpGather& g, double dt) {
+AGRIDEM_HOT_CLONES void turnClumpLanes(ClumpLanes& g, double dt) {
   const double halfDt = 0.5 * dt;
   double open[kClumpBlock];  // 1 while the lane's w_mid has not converged
   for (int c = 0; c < g.laneCount; ++c) {
@@ -156,15 +141,18 @@ AGRIDEM_HOT_CLONES void turnClumpLanes(ClumpGather& g, double dt) {
 
 /// I_world(q)^-1 L of an axisymmetric lane: L / I_perp + (1/I_ax - 1/I_perp) (a.L) a with
 /// a = q e q* (one turn of a vector instead of applySymmetric between two).
-AGRIDEM_ALWAYS_INLINE V3 axisymmetricSpin(const ClumpGather& g, int c, const Q4& q, const V3& L) {
-  const V3 a = rotate(q, V3{g.ex[c], g.ey[c], g.ez[c]});
+AGRIDEM_ALWAYS_INLINE V3 worldAxis(const ClumpLanes& g, int c, const Q4& q) {
+  return rotate(q, V3{g.ex[c], g.ey[c], g.ez[c]});
+}
+AGRIDEM_ALWAYS_INLINE V3 axisymmetricSpin(const ClumpLanes& g, int c, const Q4& q, const V3& L) {
+  const V3 a = worldAxis(g, c, q);
   return g.invPerp[c] * L + (g.invAxExcess[c] * dot(a, L)) * a;
 }
 
 /// The exact free turn of a block's axisymmetric lanes (integrateClumpsHalf1): q =
 /// normalise(exp(dt L/I_perp) q0 exp(dt (1/I_ax - 1/I_perp) (a.L) e)), then w = I_world(q)^-1 L
 /// (axisymmetricSpin). Built for x86-64-v4 and -v3 too.
-AGRIDEM_HOT_CLONES void turnAxisymmetricLanes(ClumpGather& g, double dt) {
+AGRIDEM_HOT_CLONES void turnAxisymmetricLanes(ClumpLanes& g, double dt) {
   for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
   for (int c = c0; c < c0 + kClumpGroup; ++c) {
     const Q4 q0 = laneQuat(g, c);
@@ -174,7 +162,11 @@ AGRIDEM_HOT_CLONES void turnAxisymmetricLanes(ClumpGather& g, double dt) {
     const Q4 q = seriesExp(worldTurn) * q0 * seriesExp(bodyTurn);
     const double invNorm = 1.0 / std::sqrt(q.w * q.w + q.x * q.x + q.y * q.y + q.z * q.z);
     const Q4 unit{invNorm * q.w, invNorm * q.x, invNorm * q.y, invNorm * q.z};
-    const V3 w = axisymmetricSpin(g, c, unit, L);
+    const V3 a = worldAxis(g, c, unit);
+    const V3 w = g.invPerp[c] * L + (g.invAxExcess[c] * dot(a, L)) * a;  // axisymmetricSpin
+    g.ax[c] = a.x;
+    g.ay[c] = a.y;
+    g.az[c] = a.z;
     g.qw[c] = unit.w;
     g.qx[c] = unit.x;
     g.qy[c] = unit.y;
@@ -187,7 +179,7 @@ AGRIDEM_HOT_CLONES void turnAxisymmetricLanes(ClumpGather& g, double dt) {
 }
 
 /// w = I_world(q)^-1 L of a block's lanes (integrateClumpsHalf2).
-AGRIDEM_HOT_CLONES void spinClumpLanes(ClumpGather& g) {
+AGRIDEM_HOT_CLONES void spinClumpLanes(ClumpLanes& g) {
   for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
   for (int c = c0; c < c0 + kClumpGroup; ++c) {
     const Q4 q = laneQuat(g, c);
@@ -201,7 +193,7 @@ AGRIDEM_HOT_CLONES void spinClumpLanes(ClumpGather& g) {
 }
 
 /// w = I_world(q)^-1 L of a block's axisymmetric lanes (integrateClumpsHalf2).
-AGRIDEM_HOT_CLONES void spinAxisymmetricLanes(ClumpGather& g) {
+AGRIDEM_HOT_CLONES void spinAxisymmetricLanes(ClumpLanes& g) {
   for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
   for (int c = c0; c < c0 + kClumpGroup; ++c) {
     const V3 w = axisymmetricSpin(g, c, laneQuat(g, c), laneL(g, c));
@@ -211,20 +203,13 @@ AGRIDEM_HOT_CLONES void spinAxisymmetricLanes(ClumpGather& g) {
   }
 }
 
-/// Clumps [first, first + count) of s.clumpParticles into the lanes, with `guess` as the first
-/// w (null: the particles' angular velocity); the lanes past `count` up to a whole group
-/// repeat the last clump. With their ClumpAxis: the axisymmetric lanes' I^-1 rows are zeros
-/// (their lane functions do not read them; in a block of both kinds the other lane function
-/// computes them and drops them).
-void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, ClumpGather& g) {
-  g.laneCount = (count + kClumpGroup - 1) / kClumpGroup * kClumpGroup;
-  g.axisymmetricCount = 0;
+/// The state of a block's clumps into its lanes: orientation and angular momentum, with
+/// `centres` the centre of mass, with `guess` the first w_mid (clump j's at guess[j]).
+void gatherClumps(const WorldState& s, const Vec3* guess, bool centres, ClumpLanes& g) {
   for (int c = 0; c < g.laneCount; ++c) {
-    const int j = first + (c < count ? c : count - 1);
-    const int i = s.clumpParticles[j];
+    const int i = g.particle[c];
     const Quat& q = s.orientation[i];
     const Vec3& L = s.angularMomentum[i];
-    const Vec3& w = guess ? guess[j] : s.angularVelocity[i];
     g.qw[c] = q.w();
     g.qx[c] = q.x();
     g.qy[c] = q.y();
@@ -232,25 +217,77 @@ void gatherClumps(const WorldState& s, int first, int count, const Vec3* guess, 
     g.lx[c] = L.x();
     g.ly[c] = L.y();
     g.lz[c] = L.z();
-    g.wx[c] = w.x();
-    g.wy[c] = w.y();
-    g.wz[c] = w.z();
-    const ClumpAxis& axis = s.clumpAxes[j];
-    g.axisymmetric[c] = axis.axisymmetric;
-    g.axisymmetricCount += axis.axisymmetric ? 1 : 0;
-    g.ex[c] = axis.axis.x();
-    g.ey[c] = axis.axis.y();
-    g.ez[c] = axis.axis.z();
-    g.invPerp[c] = axis.invPerp;
-    g.invAxExcess[c] = axis.invAxExcess;
-    if (axis.axisymmetric) {
-      for (int r = 0; r < 6; ++r) g.inv[r][c] = 0.0;
-      continue;
+    if (centres) {
+      const Vec3& p = s.position[i];
+      g.px[c] = p.x();
+      g.py[c] = p.y();
+      g.pz[c] = p.z();
     }
-    const Mat3& m = s.invInertiaBody[i];
-    const double inv[6] = {m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2)};
-    for (int r = 0; r < 6; ++r) g.inv[r][c] = inv[r];
+    if (guess) {
+      const Vec3& w = guess[g.first + std::min(c, g.count - 1)];
+      g.wx[c] = w.x();
+      g.wy[c] = w.y();
+      g.wz[c] = w.z();
+    }
   }
+}
+
+/// The sphere centres of a block's lanes, position + R(q) local, with R as Eigen's
+/// Quaternion::toRotationMatrix and the product's sums in the order of Eigen's 3x3 by 3
+/// product (rows x and y as (r0 l0 + r1 l1) + r2 l2, row z as r0 l0 + (r1 l1 + r2 l2)): the
+/// centres of placeClumpSpheres bit for bit (ClumpIntegrator.LaneSphereCentresAreEigensBitForBit).
+/// Not built as clones: without FMA, as the Eigen code of placeClumpSpheres (an FMA would
+/// round the products differently).
+void placeLaneSpheres(ClumpLanes& g) {
+  double r[9][kClumpBlock];
+  for (int c = 0; c < g.laneCount; ++c) {
+    const double w = g.qw[c], x = g.qx[c], y = g.qy[c], z = g.qz[c];
+    const double tx = 2.0 * x, ty = 2.0 * y, tz = 2.0 * z;
+    const double twx = tx * w, twy = ty * w, twz = tz * w;
+    const double txx = tx * x, txy = ty * x, txz = tz * x;
+    const double tyy = ty * y, tyz = tz * y, tzz = tz * z;
+    r[0][c] = 1.0 - (tyy + tzz);
+    r[1][c] = txy - twz;
+    r[2][c] = txz + twy;
+    r[3][c] = txy + twz;
+    r[4][c] = 1.0 - (txx + tzz);
+    r[5][c] = tyz - twx;
+    r[6][c] = txz - twy;
+    r[7][c] = tyz + twx;
+    r[8][c] = 1.0 - (txx + tyy);
+  }
+  for (int m = 0; m < g.sphereSlots; ++m) {
+    for (int c = 0; c < g.laneCount; ++c) {
+      const double lx = g.localX[m][c], ly = g.localY[m][c], lz = g.localZ[m][c];
+      g.sphereX[m][c] = g.px[c] + ((r[0][c] * lx + r[1][c] * ly) + r[2][c] * lz);
+      g.sphereY[m][c] = g.py[c] + ((r[3][c] * lx + r[4][c] * ly) + r[5][c] * lz);
+      g.sphereZ[m][c] = g.pz[c] + (r[6][c] * lx + (r[7][c] * ly + r[8][c] * lz));
+    }
+  }
+}
+
+/// The world axis of an axisymmetric clump from its stored orientation, as worldAxis in the
+/// lane functions (built as the same clones: the same contractions, the same bits).
+AGRIDEM_HOT_CLONES V3 worldAxisOf(double w, double x, double y, double z, double ex, double ey, double ez) {
+  return rotate(Q4{w, x, y, z}, V3{ex, ey, ez});
+}
+
+/// w = I_world^-1 L of a block whose lanes are all axisymmetric (integrateClumpsHalf2), from
+/// the world axes of the first half step: one clump after another, no gather. Built as the
+/// lane functions (the same expression as axisymmetricSpin, the same contractions). Returns
+/// 1 if a spin is not finite.
+AGRIDEM_HOT_CLONES int spinAxisymmetricBlock(const ClumpLanes& g, const Vec3* __restrict angularMomentum,
+                                             Vec3* __restrict angularVelocity) {
+  V3 checksum{0.0, 0.0, 0.0};  // as the other blocks' check (integrateClumpsHalf2)
+  for (int c = 0; c < g.count; ++c) {
+    const int i = g.particle[c];
+    const V3 L{angularMomentum[i].x(), angularMomentum[i].y(), angularMomentum[i].z()};
+    const V3 a{g.ax[c], g.ay[c], g.az[c]};
+    const V3 w = g.invPerp[c] * L + (g.invAxExcess[c] * dot(a, L)) * a;
+    angularVelocity[i] = Vec3(w.x, w.y, w.z);
+    checksum = checksum + w;
+  }
+  return std::isfinite(checksum.x) && std::isfinite(checksum.y) && std::isfinite(checksum.z) ? 0 : 1;
 }
 
 /// The sphere centres of clump i from its position and orientation.
@@ -291,65 +328,165 @@ void clumpTurnScalar(WorldState& s, int i, const ClumpAxis& axis, Vec3 wMid) {
 void classifyClumps(WorldState& s) {
   s.clumpAxes.clear();
   for (int i : s.clumpParticles) s.clumpAxes.push_back(clumpAxisOf(s.invInertiaBody[i]));
+  // The blocks' constants (dem/clump_lanes.h).
+  const int clumpCount = static_cast<int>(s.clumpParticles.size());
+  const int blockCount = (clumpCount + kClumpBlock - 1) / kClumpBlock;
+  s.clumpLanes.assign(static_cast<size_t>(blockCount), ClumpLanes{});
+  for (int block = 0; block < blockCount; ++block) {
+    ClumpLanes& g = s.clumpLanes[block];
+    g.first = block * kClumpBlock;
+    g.count = std::min(kClumpBlock, clumpCount - g.first);
+    g.laneCount = (g.count + kClumpGroup - 1) / kClumpGroup * kClumpGroup;
+    g.axisymmetricCount = 0;
+    g.sphereSlots = 0;
+    for (int c = 0; c < g.laneCount; ++c) {
+      const int j = g.first + std::min(c, g.count - 1);
+      const int i = s.clumpParticles[j];
+      g.particle[c] = i;
+      const ClumpAxis& axis = s.clumpAxes[j];
+      g.axisymmetric[c] = axis.axisymmetric;
+      g.axisymmetricCount += axis.axisymmetric ? 1 : 0;
+      g.ex[c] = axis.axis.x();
+      g.ey[c] = axis.axis.y();
+      g.ez[c] = axis.axis.z();
+      g.invPerp[c] = axis.invPerp;
+      g.invAxExcess[c] = axis.invAxExcess;
+      const Mat3& m = s.invInertiaBody[i];
+      const double inv[6] = {m(0, 0), m(1, 1), m(2, 2), m(0, 1), m(0, 2), m(1, 2)};
+      for (int r = 0; r < 6; ++r) g.inv[r][c] = axis.axisymmetric ? 0.0 : inv[r];
+      const int spheres = s.firstSphere[i + 1] - s.firstSphere[i];
+      g.sphereSlots = std::max(g.sphereSlots, spheres);
+      for (int k = 0; k < kClumpLaneSpheres; ++k) {
+        const bool slot = k < spheres && c < g.count;  // the repeated lanes place no sphere
+        g.sphere[k][c] = slot ? s.firstSphere[i] + k : -1;
+        const Vec3 local = k < spheres ? s.sphereLocal[s.firstSphere[i] + k] : Vec3::Zero();
+        g.localX[k][c] = local.x();
+        g.localY[k][c] = local.y();
+        g.localZ[k][c] = local.z();
+      }
+    }
+    if (g.sphereSlots > kClumpLaneSpheres) g.sphereSlots = 0;
+  }
 }
+
+bool clumpsNeedSpinGuess(const WorldState& s) {
+  return std::any_of(s.clumpLanes.begin(), s.clumpLanes.end(),
+                     [](const ClumpLanes& g) { return g.axisymmetricCount < g.laneCount; });
+}
+
+namespace {
+
+/// integrateClumpsHalf1 for a block whose lanes are of one kind: the lane function of the
+/// kind, the sphere centres in the lanes, the lanes' results written back (the scalar form for
+/// a lane that turned too far). Returns false if a spin is not finite.
+bool clumpBlockHalf1(WorldState& s, const Vec3* guess, ClumpLanes& g) {
+  const bool allAxisymmetric = g.axisymmetricCount == g.laneCount;
+  gatherClumps(s, allAxisymmetric ? nullptr : guess, g.sphereSlots > 0, g);  // the exact turn needs no guess
+  if (allAxisymmetric) turnAxisymmetricLanes(g, s.dt);
+  else turnClumpLanes(g, s.dt);
+  if (g.sphereSlots > 0) placeLaneSpheres(g);
+  Vec3 checksum = Vec3::Zero();
+  for (int c = 0; c < g.count; ++c) {
+    const int i = g.particle[c];
+    if (g.scalar[c] != 0.0) {
+      const ClumpAxis& axis = s.clumpAxes[g.first + c];
+      clumpTurnScalar(s, i, axis, guess && !allAxisymmetric ? guess[g.first + c] : s.angularVelocity[i]);
+      placeClumpSpheres(s, i);
+      if (allAxisymmetric) {  // the world axis of the second half step, from the orientation kept
+        const Quat& q = s.orientation[i];
+        const V3 a = worldAxisOf(q.w(), q.x(), q.y(), q.z(), g.ex[c], g.ey[c], g.ez[c]);
+        g.ax[c] = a.x;
+        g.ay[c] = a.y;
+        g.az[c] = a.z;
+      }
+    } else {
+      s.orientation[i] = Quat(g.qw[c], g.qx[c], g.qy[c], g.qz[c]);
+      s.angularVelocity[i] = Vec3(g.wx[c], g.wy[c], g.wz[c]);
+      if (g.sphereSlots == 0) {
+        placeClumpSpheres(s, i);
+      } else {
+        for (int k = 0; k < g.sphereSlots; ++k) {
+          const int sphere = g.sphere[k][c];
+          if (sphere >= 0) s.spherePos[sphere] = Vec3(g.sphereX[k][c], g.sphereY[k][c], g.sphereZ[k][c]);
+        }
+      }
+    }
+    checksum += s.angularVelocity[i];
+  }
+  return checksum.allFinite();
+}
+
+/// integrateClumpsHalf1 for a block of both kinds: both lane functions, each lane taken from
+/// its own, the sphere centres clump by clump.
+bool mixedClumpBlockHalf1(WorldState& s, const Vec3* guess, ClumpLanes& g) {
+  gatherClumps(s, guess, false, g);
+  ClumpLanes axisymmetricTurn = g;
+  turnClumpLanes(g, s.dt);
+  turnAxisymmetricLanes(axisymmetricTurn, s.dt);
+  Vec3 checksum = Vec3::Zero();
+  for (int c = 0; c < g.count; ++c) {
+    const int i = g.particle[c];
+    const ClumpLanes& lanes = g.axisymmetric[c] ? axisymmetricTurn : g;
+    if (lanes.scalar[c] != 0.0) {
+      clumpTurnScalar(s, i, s.clumpAxes[g.first + c], guess[g.first + c]);
+    } else {
+      s.orientation[i] = Quat(lanes.qw[c], lanes.qx[c], lanes.qy[c], lanes.qz[c]);
+      s.angularVelocity[i] = Vec3(lanes.wx[c], lanes.wy[c], lanes.wz[c]);
+    }
+    placeClumpSpheres(s, i);
+    checksum += s.angularVelocity[i];
+  }
+  return checksum.allFinite();
+}
+
+}  // namespace
 
 bool integrateClumpsHalf1(WorldState& s, const Vec3* guess) {
   const int clumpCount = static_cast<int>(s.clumpParticles.size());
-  const int blockCount = (clumpCount + kClumpBlock - 1) / kClumpBlock;
+  const int blockCount = static_cast<int>(s.clumpLanes.size());
   std::vector<uint8_t>& finite = s.clumpBlockFinite;
   finite.assign(static_cast<size_t>(blockCount), 1);
   // Blocks on the threads: a clump's result is its own (see the file header).
   forEachChunk(blockCount, stageThreads(s, clumpCount), [&](int block) {
-    const int first = block * kClumpBlock;
-    const int count = std::min(kClumpBlock, clumpCount - first);
-    ClumpGather g, axisymmetricTurn;
-    gatherClumps(s, first, count, guess, g);
-    // Blocks of one kind run one lane function; a block of both kinds runs both and takes
-    // each lane from its own.
-    const bool anyAxisymmetric = g.axisymmetricCount > 0, allAxisymmetric = g.axisymmetricCount == g.laneCount;
-    if (anyAxisymmetric && !allAxisymmetric) axisymmetricTurn = g;
-    if (allAxisymmetric) turnAxisymmetricLanes(g, s.dt);
-    else turnClumpLanes(g, s.dt);
-    if (anyAxisymmetric && !allAxisymmetric) turnAxisymmetricLanes(axisymmetricTurn, s.dt);
-    Vec3 checksum = Vec3::Zero();
-    for (int c = 0; c < count; ++c) {
-      const int i = s.clumpParticles[first + c];
-      const ClumpGather& lanes = g.axisymmetric[c] && !allAxisymmetric ? axisymmetricTurn : g;
-      if (lanes.scalar[c] != 0.0) {
-        clumpTurnScalar(s, i, s.clumpAxes[first + c], guess ? guess[first + c] : s.angularVelocity[i]);
-      } else {
-        s.orientation[i] = Quat(lanes.qw[c], lanes.qx[c], lanes.qy[c], lanes.qz[c]);
-        s.angularVelocity[i] = Vec3(lanes.wx[c], lanes.wy[c], lanes.wz[c]);
-      }
-      placeClumpSpheres(s, i);
-      checksum += s.angularVelocity[i];
-    }
-    finite[block] = checksum.allFinite() ? 1 : 0;
+    ClumpLanes& g = s.clumpLanes[block];
+    const bool mixed = g.axisymmetricCount > 0 && g.axisymmetricCount < g.laneCount;
+    finite[block] = (mixed ? mixedClumpBlockHalf1(s, guess, g) : clumpBlockHalf1(s, guess, g)) ? 1 : 0;
   });
   return std::all_of(finite.begin(), finite.end(), [](uint8_t f) { return f != 0; });
 }
 
 bool integrateClumpsHalf2(WorldState& s) {
   const int clumpCount = static_cast<int>(s.clumpParticles.size());
-  const int blockCount = (clumpCount + kClumpBlock - 1) / kClumpBlock;
+  const int blockCount = static_cast<int>(s.clumpLanes.size());
   std::vector<uint8_t>& finite = s.clumpBlockFinite;
   finite.assign(static_cast<size_t>(blockCount), 1);
   forEachChunk(blockCount, stageThreads(s, clumpCount), [&](int block) {
-    const int first = block * kClumpBlock;
-    const int count = std::min(kClumpBlock, clumpCount - first);
-    ClumpGather g, axisymmetricSpins;
-    gatherClumps(s, first, count, nullptr, g);
-    // As in integrateClumpsHalf1: one lane function a block of one kind, both for both kinds.
+    ClumpLanes& g = s.clumpLanes[block];
     const bool anyAxisymmetric = g.axisymmetricCount > 0, allAxisymmetric = g.axisymmetricCount == g.laneCount;
-    if (anyAxisymmetric && !allAxisymmetric) axisymmetricSpins = g;
-    if (allAxisymmetric) spinAxisymmetricLanes(g);
-    else spinClumpLanes(g);
-    if (anyAxisymmetric && !allAxisymmetric) spinAxisymmetricLanes(axisymmetricSpins);
+    if (allAxisymmetric) {  // from the world axes of the first half step
+      finite[block] = spinAxisymmetricBlock(g, s.angularMomentum.data(), s.angularVelocity.data()) == 0 ? 1 : 0;
+      return;
+    }
+    gatherClumps(s, nullptr, false, g);
+    // One lane function a block of one kind, both for a block of both kinds.
+    if (anyAxisymmetric) {
+      ClumpLanes axisymmetricSpins = g;
+      spinClumpLanes(g);
+      spinAxisymmetricLanes(axisymmetricSpins);
+      for (int c = 0; c < g.count; ++c) {
+        if (g.axisymmetric[c]) {
+          g.wx[c] = axisymmetricSpins.wx[c];
+          g.wy[c] = axisymmetricSpins.wy[c];
+          g.wz[c] = axisymmetricSpins.wz[c];
+        }
+      }
+    } else {
+      spinClumpLanes(g);
+    }
     Vec3 checksum = Vec3::Zero();
-    for (int c = 0; c < count; ++c) {
-      const int i = s.clumpParticles[first + c];
-      const ClumpGather& lanes = g.axisymmetric[c] && !allAxisymmetric ? axisymmetricSpins : g;
-      s.angularVelocity[i] = Vec3(lanes.wx[c], lanes.wy[c], lanes.wz[c]);
+    for (int c = 0; c < g.count; ++c) {
+      const int i = g.particle[c];
+      s.angularVelocity[i] = Vec3(g.wx[c], g.wy[c], g.wz[c]);
       checksum += s.angularVelocity[i];
     }
     finite[block] = checksum.allFinite() ? 1 : 0;

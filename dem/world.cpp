@@ -232,9 +232,11 @@ bool integrateHalf1(WorldState& s) {
   if (s.allSingleSpheres) return integrateSpheresHalf1(s);
   const int n = static_cast<int>(s.position.size());
   // The clumps' first guess of w_mid: the angular velocity of the last step (the straight
-  // loop sets their w to 0 L).
+  // loop sets their w to 0 L); not needed where all clumps are axisymmetric.
   std::vector<Vec3>& guess = s.clumpSpinGuess;
-  for (size_t j = 0; j < s.clumpParticles.size(); ++j) guess[j] = s.angularVelocity[s.clumpParticles[j]];
+  if (clumpsNeedSpinGuess(s)) {
+    for (size_t j = 0; j < s.clumpParticles.size(); ++j) guess[j] = s.angularVelocity[s.clumpParticles[j]];
+  }
   const uint64_t nonFinite = forEachIntegratorPart(s, n, 8, [&](int begin, int end) {
     const int k = 3 * begin;
     return particleHalf1(3 * (end - begin), s.dt, s.position.data()->data() + k, s.velocity.data()->data() + k,

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "dem/bonds.h"
+#include "dem/clump_lanes.h"
 #include "dem/contact_force.h"
 #include "dem/contact_ledger.h"
 #include "dem/types.h"
@@ -184,6 +185,9 @@ struct WorldState {
   /// Per clump of clumpParticles: whether its inertia is axisymmetric, for the exact free turn
   /// (dem/clump_integrator.cpp; set by classifyClumps).
   std::vector<ClumpAxis> clumpAxes;
+  /// The clumps in blocks of lanes, kept between the steps (dem/clump_lanes.h; laid out by
+  /// classifyClumps).
+  std::vector<ClumpLanes> clumpLanes;
 
   // ---- spheres ----
   std::vector<Vec3> spherePos;       ///< world centre (m)
@@ -324,6 +328,9 @@ void computePairForces(WorldState& s);             // dem/contacts.cpp
 bool integrateClumpsHalf1(WorldState& s, const Vec3* guess);
 /// WorldState::clumpAxes from clumpParticles and invInertiaBody (with fillCoordinateArrays).
 void classifyClumps(WorldState& s);
+/// Whether integrateClumpsHalf1 reads its guess: false where every clump is axisymmetric (their
+/// exact turn needs none).
+bool clumpsNeedSpinGuess(const WorldState& s);
 bool integrateClumpsHalf2(WorldState& s);
 /// The domain (dem/domain.cpp): at creation, every particle's centre of mass inside the box
 /// (throws DefinitionError naming those outside); at the end of each step, the particles whose

@@ -8,6 +8,7 @@
 
 #include "dem/dem.h"
 #include "dem/templates.h"
+#include "dem/world_state.h"
 #include "tests/dem/test_worlds.h"
 
 namespace dem {
@@ -104,6 +105,56 @@ TEST(ClumpIntegrator, ClumpsOfBothKindsInOneBlockTurnAsEachAlone) {
   // Both clumps did turn.
   EXPECT_GT(a.orientations()[0].angularDistance(q0), 0.05);
   EXPECT_GT(b.orientations()[0].angularDistance(q0), 0.05);
+}
+
+TEST(ClumpIntegrator, LaneSphereCentresAreEigensBitForBit) {
+  // The first half step places the spheres of the clumps in its lanes (dem/clump_lanes.h):
+  // the centres must be position + R(q) local with Eigen's rotation matrix and product, bit for
+  // bit, in each kind of block: all pairs (the exact turn), pairs and three-sphere clumps (both
+  // lane functions), three-sphere clumps alone (the iteration), rods of five spheres (more
+  // than the lanes place: clump by clump). Some spin fast enough for the scalar form.
+  WorldDef def = singleMaterialDef(kDensity, 1e4, 0.25, 0.5, 0.3);
+  def.gravity = Vec3(0, 0, -9.81);
+  def.timeStep = 1e-4;
+  def.templates.push_back(TemplateDef{"pair", {SphereDef{Vec3(-0.005, 0, 0), 0.01}, SphereDef{Vec3(0.005, 0, 0), 0.01}}, 0});
+  def.templates.push_back(TemplateDef{"tri", {SphereDef{Vec3(0, 0, 0), 0.01}, SphereDef{Vec3(0.012, 0, 0), 0.008},
+                                              SphereDef{Vec3(0, 0.009, 0.002), 0.006}}, 0});
+  TemplateDef rod{"rod", {}, 0};
+  for (int k = 0; k < 5; ++k) rod.spheres.push_back(SphereDef{Vec3(0.004 * k, 0, 0), 0.005});
+  def.templates.push_back(rod);
+  const int kinds[] = {40, 56, 10};  // pairs (blocks 0 and 1), tris (blocks 1 and 2), rods (block 3)
+  int n = 0;
+  for (int t = 0; t < 3; ++t) {
+    for (int k = 0; k < kinds[t]; ++k, ++n) {
+      const Quat q(Eigen::AngleAxisd(0.3 + 0.1 * n, Vec3(1, 0.5 * std::sin(n), -0.2 * n).normalized()));
+      // Every fifth clump at about 200 rad/s: 0.02 rad a step, beyond the series.
+      const double speed = n % 5 == 0 ? 200.0 : 3.0 + n;
+      const Vec3 w = speed * Vec3(std::cos(n), std::sin(2.0 * n), 0.5).normalized();
+      def.particles.push_back(ParticleDef{t, Vec3(0.1 * (n % 10), 0.1 * (n / 10), 0), q, Vec3(0.1 * n, -0.2, 0.3), w});
+    }
+  }
+  World world(def);
+  const WorldState& s = world.stateUnchecked();
+  ASSERT_EQ(s.clumpLanes.size(), 4u);
+  EXPECT_EQ(s.clumpLanes[0].axisymmetricCount, s.clumpLanes[0].laneCount);
+  EXPECT_GT(s.clumpLanes[1].axisymmetricCount, 0);
+  EXPECT_LT(s.clumpLanes[1].axisymmetricCount, s.clumpLanes[1].laneCount);
+  EXPECT_EQ(s.clumpLanes[2].axisymmetricCount, 0);
+  EXPECT_EQ(s.clumpLanes[2].sphereSlots, 3);
+  EXPECT_EQ(s.clumpLanes[3].sphereSlots, 0);
+  for (int step = 0; step < 30; ++step) {
+    ASSERT_EQ(world.step(), static_cast<uint32_t>(kStepOk));
+    for (int i = 0; i < n; ++i) {
+      const Mat3 r = s.orientation[i].toRotationMatrix();
+      for (int k = s.firstSphere[i]; k < s.firstSphere[i + 1]; ++k) {
+        const Vec3 expected = s.position[i] + r * s.sphereLocal[k];
+        for (int a = 0; a < 3; ++a) ASSERT_EQ(s.spherePos[k][a], expected[a]) << "particle " << i << " sphere " << k;
+      }
+    }
+  }
+  // The clumps did move and turn.
+  EXPECT_GT(world.orientations()[0].angularDistance(def.particles[0].orientation), 0.5);
+  EXPECT_GT((world.positions()[50] - def.particles[50].position).norm(), 0.01);
 }
 
 }  // namespace
