@@ -33,6 +33,13 @@ namespace dem {
 namespace {
 
 static_assert(kClumpBlock % kClumpGroup == 0);
+
+/// A function built for AVX without FMA besides the baseline (see placeLaneSpheres).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define AGRIDEM_CLONES_WITHOUT_FMA __attribute__((target_clones("avx", "default")))
+#else
+#define AGRIDEM_CLONES_WITHOUT_FMA
+#endif
 constexpr int kMaxSpinIterations = 6;
 /// Convergence of w_mid: |w_k+1 - w_k|^2 <= this times (1 + |w_k+1|^2) (unit: 1, with w in rad/s).
 constexpr double kSpinTolerance = 1e-28;
@@ -236,11 +243,12 @@ void gatherClumps(const WorldState& s, const Vec3* guess, bool centres, ClumpLan
 /// Quaternion::toRotationMatrix and the product's sums in the order of Eigen's 3x3 by 3
 /// product (rows x and y as (r0 l0 + r1 l1) + r2 l2, row z as r0 l0 + (r1 l1 + r2 l2)): the
 /// centres of placeClumpSpheres bit for bit (ClumpIntegrator.LaneSphereCentresAreEigensBitForBit).
-/// Not built as clones: without FMA, as the Eigen code of placeClumpSpheres (an FMA would
-/// round the products differently).
-void placeLaneSpheres(ClumpLanes& g) {
+/// Built for AVX without FMA (target "avx" has none) besides the baseline: four lanes at once,
+/// the products rounded as in the Eigen code of placeClumpSpheres (an FMA would not).
+AGRIDEM_CLONES_WITHOUT_FMA void placeLaneSpheres(ClumpLanes& g) {
   double r[9][kClumpBlock];
-  for (int c = 0; c < g.laneCount; ++c) {
+  for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
+  for (int c = c0; c < c0 + kClumpGroup; ++c) {
     const double w = g.qw[c], x = g.qx[c], y = g.qy[c], z = g.qz[c];
     const double tx = 2.0 * x, ty = 2.0 * y, tz = 2.0 * z;
     const double twx = tx * w, twy = ty * w, twz = tz * w;
@@ -257,7 +265,8 @@ void placeLaneSpheres(ClumpLanes& g) {
     r[8][c] = 1.0 - (txx + tyy);
   }
   for (int m = 0; m < g.sphereSlots; ++m) {
-    for (int c = 0; c < g.laneCount; ++c) {
+    for (int c0 = 0; c0 < g.laneCount; c0 += kClumpGroup)
+    for (int c = c0; c < c0 + kClumpGroup; ++c) {
       const double lx = g.localX[m][c], ly = g.localY[m][c], lz = g.localZ[m][c];
       g.sphereX[m][c] = g.px[c] + ((r[0][c] * lx + r[1][c] * ly) + r[2][c] * lz);
       g.sphereY[m][c] = g.py[c] + ((r[3][c] * lx + r[4][c] * ly) + r[5][c] * lz);
