@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "dem/dem.h"
+#include "dem/load_watch.h"
 #include "machine/machine.h"
 
 namespace app {
@@ -27,29 +28,34 @@ std::string text(const Eigen::Quaterniond& q) {
 }  // namespace
 
 std::string findNonFiniteBodyOrWall(const machine::Machine& machine, const dem::World& world) {
+  // Checked after every step: the names are put together only for a message (a string built
+  // per body and wall and step was most of this function's instructions).
   for (int b = 0; b < machine.bodyCount(); ++b) {
-    const std::string who = "body '" + machine.bodyName(b) + "': ";
+    const auto who = [&] { return "body '" + machine.bodyName(b) + "': "; };
     const machine::Pose pose = machine.partPose(b);
-    if (!finite(pose.position)) return who + "position = " + text(pose.position, "m");
-    if (!finite(pose.orientation)) return who + "orientation = " + text(pose.orientation);
+    if (!finite(pose.position)) return who() + "position = " + text(pose.position, "m");
+    if (!finite(pose.orientation)) return who() + "orientation = " + text(pose.orientation);
     const Eigen::Vector3d v = machine.linearVelocity(b), w = machine.angularVelocity(b);
-    if (!finite(v)) return who + "velocity = " + text(v, "m/s");
-    if (!finite(w)) return who + "angular velocity = " + text(w, "rad/s");
+    if (!finite(v)) return who() + "velocity = " + text(v, "m/s");
+    if (!finite(w)) return who() + "angular velocity = " + text(w, "rad/s");
   }
   for (int i = 0; i < world.wallCount(); ++i) {
     const dem::WallId id{i};
-    const std::string who = "wall " + std::to_string(i) + ": ";
+    const auto who = [i] { return "wall " + std::to_string(i) + ": "; };
     const dem::Transform pose = world.wallPose(id);
-    if (!finite(pose.position)) return who + "position = " + text(pose.position, "m");
-    if (!finite(pose.rotation)) return who + "orientation = " + text(pose.rotation);
+    if (!finite(pose.position)) return who() + "position = " + text(pose.position, "m");
+    if (!finite(pose.rotation)) return who() + "orientation = " + text(pose.rotation);
     const dem::WallWrench& wr = world.wallWrench(id);
-    if (!finite(wr.force)) return who + "force of the particles = " + text(wr.force, "N");
-    if (!finite(wr.torque)) return who + "torque of the particles = " + text(wr.torque, "N m");
+    if (!finite(wr.force)) return who() + "force of the particles = " + text(wr.force, "N");
+    if (!finite(wr.torque)) return who() + "torque of the particles = " + text(wr.torque, "N m");
   }
   return {};
 }
 
 std::string findNonFiniteBond(const dem::World& world) {
+  // The bonds one by one (their load views, filled from the bond stage's blocks) only where
+  // the sums that their loads and energy enter are not (dem/load_watch.h): the scan decides.
+  if (dem::bondLoadSumsFinite(world)) return {};
   const auto loads = world.bondLoads();
   for (size_t b = 0; b < loads.size(); ++b) {
     const dem::BondLoads& l = loads[b];

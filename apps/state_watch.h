@@ -21,7 +21,9 @@ namespace app {
 std::string findNonFiniteBodyOrWall(const machine::Machine& machine, const dem::World& world);
 
 /// The first intact bond with a non-finite load or strain energy, as "bond 12 (particles 3
-/// and 4): ..."; empty when all are finite. One pass over the bonds (checked per series row).
+/// and 4): ..."; empty when all are finite. Checked per series row: the pass over the bonds
+/// runs only where the particles' forces or torques or the bonds' elastic energy, which every
+/// intact bond's loads and energy enter, are not finite.
 std::string findNonFiniteBond(const dem::World& world);
 
 /// The first non-finite ledger term (`names[i]` for `values[i]`), or the residual; empty

@@ -8,6 +8,7 @@ add_library(agridem_dem
   walls.cpp
   wall_mass.cpp
   clump_integrator.cpp
+  load_watch.cpp
   domain.cpp
   world_checkpoint.cpp
 )

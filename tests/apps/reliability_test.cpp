@@ -387,11 +387,26 @@ TEST(Watch, WallsBondsAndLedgerTermsAreNamed) {
   ASSERT_EQ(world.bondCount(), 1);
   world.step();
   EXPECT_EQ(findNonFiniteBond(world), "");
-  // A bond load made NaN by hand (the DEM's step flags a NaN particle before its bonds).
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  (void)world.bondLoads();  // fills the loads of this step
-  world.stateUnchecked().bonds.loads[0].torqueOnA.y() = nan;
-  EXPECT_EQ(findNonFiniteBond(world).rfind("bond 0 (particles 0 and 1): ", 0), 0u) << findNonFiniteBond(world);
+  {
+    // A NaN load on a particle that no bond made: the sums are not finite, but no bond is.
+    dem::World loaded(def);
+    loaded.setParticleLoad(0, dem::Vec3(nan, 0, 0), dem::Vec3::Zero());
+    loaded.step();
+    EXPECT_FALSE(loaded.forces()[0].allFinite());
+    EXPECT_EQ(findNonFiniteBond(loaded), "");
+  }
+  {
+    // A bond whose bending stiffness is NaN (in the table and in its block's constants, which
+    // the kernels read): its loads, computed by the step, are NaN, and it is named.
+    dem::World broken(def);
+    dem::BondTable& bonds = broken.stateUnchecked().bonds;
+    bonds.stiffness[0][4] = nan;
+    bonds.blocks[0].field[dem::kBendStiffness][0] = nan;
+    broken.step();
+    EXPECT_EQ(findNonFiniteBond(broken).rfind("bond 0 (particles 0 and 1): force on A = ", 0), 0u)
+        << findNonFiniteBond(broken);
+  }
   // A wall placed at NaN.
   dem::Transform pose;
   pose.position = dem::Vec3(0, nan, 0);

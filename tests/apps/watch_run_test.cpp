@@ -121,10 +121,17 @@ TEST(WatchRun, AWallWithANonFiniteWrenchStopsTheRunAtThatStep) {
 
 TEST(WatchRun, ABondWithANonFiniteLoadStopsTheRunAtTheNextRow) {
   const Outcome o = runPoisoned("bond", [](coupling::Simulation& sim) {
-    (void)sim.world().bondLoads();  // this step's loads, filled
-    sim.worldUnchecked().stateUnchecked().bonds.loads[0].torqueOnA.z() = kInf;
+    // Bond 0's torque on A made infinite as the bond stage leaves it: in its block (which the
+    // bonds' load views read) and in the torque it added to its particle (the sums that the
+    // watch tests first). Put in at the row (every 10 steps here: step 30): put in before, the
+    // particle's spin would turn infinite in the next step and the DEM would stop the run.
+    if (sim.world().stepCount() % 10 != 0) return;
+    dem::WorldState& s = sim.worldUnchecked().stateUnchecked();
+    s.bonds.blocks[0].field[dem::kTorqueOnAX + 2][0] = kInf;
+    s.torque[s.bonds.particleA[0]].z() += kInf;
+    s.bonds.loadsCurrent = false;  // the views are filled from the blocks when asked
   });
-  // Bonds are watched at every row (every 10 steps here): the row at step 30.
+  // Bonds are watched at every row: the row at step 30.
   EXPECT_EQ(o.lastStep, 30);
   expectFailedWith(o, "bond 0 (particles 0 and 1): force on A = (");
   EXPECT_NE(o.report.status.find("inf) N m, strain energy = "), std::string::npos) << o.report.status;
