@@ -69,13 +69,14 @@ void measureStep(RunState& run) {
                                 def.parts[static_cast<size_t>(def.partIndex(def.test.part))].strikerRadius
                           : 0.0;
   }
-  if (def.test.kind == TestKind::Bending || def.test.kind == TestKind::Compression) {
+  // Only while the tool loads the specimen and some strain is stored (kStrainFloor): before
+  // that the ratio of the settling particles' motion to a vanishing strain says nothing. The
+  // energy terms (a pass over the particles) are taken only then.
+  const bool loading = m.testBinding && world.wallWrench(m.testBinding->wall).contactCount > 0;
+  if ((def.test.kind == TestKind::Bending || def.test.kind == TestKind::Compression) && loading) {
     const dem::EnergyTerms e = world.energy();
     const double strain = e.contactNormalElastic + e.contactTangentialElastic + e.bondElastic;
-    // Only while the tool loads the specimen and some strain is stored (kStrainFloor): before
-    // that the ratio of the settling particles' motion to a vanishing strain says nothing.
-    const bool loading = m.testBinding && world.wallWrench(m.testBinding->wall).contactCount > 0;
-    if (loading && strain > kStrainFloor) {
+    if (strain > kStrainFloor) {
       m.maxKineticToStrain = std::max(m.maxKineticToStrain, (e.kineticTranslational + e.kineticRotational) / strain);
       m.kineticTimeIntegral += (e.kineticTranslational + e.kineticRotational) * dt;
       m.strainTimeIntegral += strain * dt;
