@@ -323,7 +323,8 @@ void insertUnbondedPair(WorldState& s, int i, int j);
 void computePairForces(WorldState& s);             // dem/contacts.cpp
 /// The clumps' spin in integrateHalf1, after the straight loop over the coordinates (which
 /// advanced their L): orientation, angular velocity and sphere centres; guess[j]: the first
-/// w_mid of clump j of clumpParticles. integrateHalf2's: w = I_world^-1 L. Both return false
+/// w_mid of clump j of clumpParticles. integrateHalf2's: w = I_world^-1 L (after the first in the
+/// same step: it reads the world axes that the first leaves in WorldState::clumpLanes). Both return false
 /// if an angular velocity is not finite. dem/clump_integrator.cpp.
 bool integrateClumpsHalf1(WorldState& s, const Vec3* guess);
 /// WorldState::clumpAxes from clumpParticles and invInertiaBody (with fillCoordinateArrays).
