@@ -24,6 +24,7 @@ add_library(agridem_io
   run_prepare.cpp
   run_output.cpp
   run_measure.cpp
+  cut_phases.cpp
   run_loop.cpp
   run_finish.cpp
   run_checkpoint.cpp
@@ -35,6 +36,7 @@ add_library(agridem_io
   preview.cpp
   domain.cpp
   domain_yaml.cpp
+  cut_phases_yaml.cpp
   mesh_report.cpp
   study.cpp
   study_h5.cpp

@@ -38,7 +38,8 @@ std::string resultFileOf(const std::string& dir) {
     } catch (const OutputError&) {
     }
   }
-  if (status == "completed" || status == "completed (stop displacement reached)")
+  if (status == "completed" || status == "completed (stop displacement reached)" ||
+      status == "completed (full pass of the blade)")
     throw ResumeRefused(dir + ": the run completed (status \"" + status + "\" in " + result +
                             "): nothing to resume",
                         kExitInvalidInput);

@@ -108,6 +108,7 @@ class ByteReader {
     return has ? std::optional<double>(v) : std::nullopt;
   }
   bool atEnd() const { return m_at == m_bytes.size(); }
+  const std::string& path() const { return m_path; }
 
  private:
   void need(uint64_t n) const {
@@ -256,6 +257,7 @@ void encodeState(const RunState& run, ByteWriter& w) {
                    m.strainTimeIntegral, m.impulse, m.lastCutForce, m.impactSpeed, m.bodyEnergy0})
     w.put(v);
   w.put(m.largeOverlapSteps);
+  w.put(m.cutPhases.saved());
   const DomainWatch::Tally tally = run.domainWatch ? run.domainWatch->tally() : DomainWatch::Tally{};
   w.put(static_cast<int32_t>(tally.seen));
   for (int f = 0; f < 6; ++f) w.put(static_cast<int32_t>(tally.faceCount[f]));
@@ -275,6 +277,8 @@ std::pair<int64_t, int64_t> decodeState(ByteReader& r, RunState& run) {
                     &m.strainTimeIntegral, &m.impulse, &m.lastCutForce, &m.impactSpeed, &m.bodyEnergy0})
     *v = r.get<double>();
   m.largeOverlapSteps = r.get<int64_t>();
+  if (!m.cutPhases.restore(r.getDoubles()))
+    throw OutputError(r.path() + ": /application: the cut's phases do not fit the scenario's test.edge");
   DomainWatch::Tally tally;
   tally.seen = r.get<int32_t>();
   for (int f = 0; f < 6; ++f) tally.faceCount[f] = r.get<int32_t>();
@@ -395,7 +399,8 @@ std::pair<int64_t, int64_t> restoreCheckpoint(RunState& run, const std::string& 
 
 void settleCheckpoint(const RunState& run) {
   if (run.folder.dir.empty()) return;
-  const bool nothingLeft = run.status == "completed" || run.status == "completed (stop displacement reached)";
+  const bool nothingLeft = run.status == "completed" || run.status == "completed (stop displacement reached)" ||
+                           run.status == "completed (full pass of the blade)";
   if (!nothingLeft || run.report.exitCode != kExitOk) return;
   std::error_code ec;
   fs::remove(fs::path(run.folder.dir) / kCheckpointFileName, ec);

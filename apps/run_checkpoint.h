@@ -21,7 +21,7 @@ struct ScenarioDef;
 /// File name of the checkpoint inside an output folder.
 inline constexpr const char* kCheckpointFileName = "checkpoint.h5";
 /// Format version of checkpoint.h5 (root attribute `format_version`); bump on any change.
-inline constexpr int kCheckpointFormatVersion = 1;
+inline constexpr int kCheckpointFormatVersion = 2;  // 2: the cut's phases (apps/cut_phases.h)
 /// The default interval between two checkpoints of a long run (unit: s of wall-clock time),
 /// taken only when the set-up check's estimate says the run takes longer than this.
 inline constexpr double kDefaultCheckpointInterval = 300.0;
@@ -84,7 +84,8 @@ CheckpointHeader readCheckpointHeader(const std::string& path);
 std::pair<int64_t, int64_t> restoreCheckpoint(RunState& run, const std::string& path);
 
 /// After the run's last file: removes the checkpoint of a run that has nothing left to do
-/// (status `completed` or `completed (stop displacement reached)`); keeps it for one stopped
+/// (status `completed`, `completed (stop displacement reached)` or `completed (full pass of the
+/// blade)`); keeps it for one stopped
 /// at --steps, interrupted, or failed. Errors are swallowed (the result is whole either way).
 void settleCheckpoint(const RunState& run);
 

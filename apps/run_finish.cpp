@@ -120,6 +120,7 @@ void finishRun(RunState& run) {
   s.push_back(profileSummary(profile));
   if (!def.overrides.empty()) s.push_back(overridesSummary(def.overrides));  // agridem --set
   if (run.options.printProfile) run.log << formatProfile(profile);
+  if (const std::string phases = cutPhasesSummaryLine(run); !phases.empty()) run.log << phases << "\n";
 
   // The CSV and the XDMF file first, the summary last: a summary never says completed beside
   // a file that could not be written.

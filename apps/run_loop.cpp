@@ -141,6 +141,10 @@ void stepUntilTheEnd(RunState& run, ProgressReporter* progress, std::chrono::ste
       endCompleted(run, "stop displacement reached");
       return;
     }
+    if (run.measured.cutPhases.fullPassReached()) {  // test.end: full_pass (apps/cut_phases.h)
+      endCompleted(run, "full pass of the blade");
+      return;
+    }
     if (progress) {
       const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
       progress->step(wall, t, steps, bondsBroken(world));

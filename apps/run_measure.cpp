@@ -21,6 +21,18 @@ void addNumber(std::vector<SummaryValue>& s, const std::string& key, double v) {
   s.push_back({key, std::isfinite(v) ? std::optional<double>(v) : std::nullopt, std::nullopt});
 }
 
+// The cut's work by phase (apps/cut_phases.h): null without test.edge.
+void addCutPhaseFigures(const CutPhaseBook& book, double speed, std::vector<SummaryValue>& s) {
+  const bool on = book.enabled();
+  addNumber(s, "cutting_work_crossing_J", on ? book.impulse(kCrossing) * speed : kNaN);
+  addNumber(s, "cutting_work_wedge_passing_J", on ? book.impulse(kWedgePassing) * speed : kNaN);
+  addNumber(s, "cutting_work_after_J", on ? book.impulse(kAfter) * speed : kNaN);
+  addNumber(s, "peak_force_crossing_N", on ? book.peakCrossing() : kNaN);
+  addNumber(s, "edge_meets_stalk_s", on ? book.edgeMeetsStalkTime() : kNaN);
+  addNumber(s, "edge_past_far_side_s", on ? book.edgePastFarSideTime() : kNaN);
+  addNumber(s, "full_thickness_past_far_side_s", on ? book.fullThicknessPastFarSideTime() : kNaN);
+}
+
 }  // namespace
 
 void startMeasuring(RunState& run) {
@@ -37,6 +49,10 @@ void startMeasuring(RunState& run) {
   }
   if (m.testBody >= 0) m.bodyEnergy0 = mach.kineticEnergy(m.testBody) + mach.potentialEnergy(m.testBody);
   m.testBinding = m.testBody >= 0 ? run.sim->bindingOf(m.testBody) : nullptr;
+  if (const std::optional<CutGeometry> g = cutGeometry(def); g && m.testBody >= 0) {
+    const machine::Pose pose = mach.partPose(m.testBody);
+    m.cutPhases.start(*g, run.sim->time(), edgeDepth(*g, pose.position, pose.orientation));
+  }
 }
 
 double testForce(const RunState& run) {
@@ -61,8 +77,13 @@ void measureStep(RunState& run) {
     m.displacementAtPeak = testDisplacement(run);
   }
   if (def.test.kind == TestKind::Cutting) {
-    m.impulse += 0.5 * (f + m.lastCutForce) * dt;
+    const double segment = 0.5 * (f + m.lastCutForce) * dt;
+    m.impulse += segment;
     m.lastCutForce = f;
+    if (m.cutPhases.enabled()) {
+      const machine::Pose pose = mach.partPose(m.testBody);
+      m.cutPhases.step(run.sim->time(), edgeDepth(m.cutPhases.geometry(), pose.position, pose.orientation), f, segment);
+    }
     if (std::isnan(m.impactSpeed) && m.testBinding && world.wallWrench(m.testBinding->wall).contactCount > 0)
       m.impactSpeed = mach.linearVelocity(m.testBody).norm() > 0.0
                           ? std::abs(mach.hingeAngularVelocity(m.testBody)) *
@@ -103,6 +124,18 @@ void recordCurve(RunState& run) {
   }
 }
 
+namespace {
+// The speed of the trapezoid method: the hinge's impact_speed when given, else the one measured.
+double trapezoidSpeed(const RunState& run) {
+  const PartSpec& blade = run.def.parts[static_cast<size_t>(run.def.partIndex(run.def.test.part))];
+  return blade.impactSpeed ? *blade.impactSpeed : run.measured.impactSpeed;
+}
+}  // namespace
+
+std::string cutPhasesSummaryLine(const RunState& run) {
+  return run.def.test.kind == TestKind::Cutting ? cutPhasesLine(run.measured.cutPhases, trapezoidSpeed(run)) : "";
+}
+
 void addTestFigures(const RunState& run, std::vector<SummaryValue>& s) {
   const ScenarioDef& def = run.def;
   const Measurements& m = run.measured;
@@ -124,14 +157,14 @@ void addTestFigures(const RunState& run, std::vector<SummaryValue>& s) {
       addNumber(s, "mean_kinetic_to_strain_ratio", meanRatio);
       break;
     case TestKind::Cutting: {
-      const PartSpec& blade = def.parts[static_cast<size_t>(def.partIndex(def.test.part))];
-      const double speed = blade.impactSpeed ? *blade.impactSpeed : m.impactSpeed;
+      const double speed = trapezoidSpeed(run);
       addNumber(s, "cutting_work_trapezoid_J", m.impulse * speed);
       addNumber(s, "flywheel_energy_loss_J",
                 m.bodyEnergy0 - (mach.kineticEnergy(m.testBody) + mach.potentialEnergy(m.testBody)));
       addNumber(s, "blade_work_J", m.testBinding ? run.world().wallWork(m.testBinding->wall) : kNaN);
       addNumber(s, "peak_cutting_force_N", m.peakForce);
       addNumber(s, "impact_speed_m_s", std::isnan(m.impactSpeed) ? speed : m.impactSpeed);
+      addCutPhaseFigures(m.cutPhases, speed, s);
       break;
     }
     case TestKind::None: break;

@@ -353,7 +353,11 @@ std::vector<std::string> summaryKeys(TestKind kind) {
       break;
     case TestKind::Cutting:
       keys.insert(keys.end(), {"cutting_work_trapezoid_J", "flywheel_energy_loss_J", "blade_work_J",
-                               "peak_cutting_force_N", "impact_speed_m_s"});
+                               "peak_cutting_force_N", "impact_speed_m_s",
+                               // by phase (apps/cut_phases.h), null without test.edge
+                               "cutting_work_crossing_J", "cutting_work_wedge_passing_J", "cutting_work_after_J",
+                               "peak_force_crossing_N", "edge_meets_stalk_s", "edge_past_far_side_s",
+                               "full_thickness_past_far_side_s"});
       break;
     case TestKind::None: break;
   }

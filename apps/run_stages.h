@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/cut_phases.h"
 #include "apps/domain.h"
 #include "apps/output_files.h"
 #include "apps/output_folder.h"
@@ -71,6 +72,7 @@ struct Measurements {
   double impactSpeed = kNaN;                         ///< (unit: m/s), NaN until the first touch
   double bodyEnergy0 = 0.0;                          ///< test part's kinetic + potential at the start (unit: J)
   int64_t largeOverlapSteps = 0;                     ///< steps that went on past a large overlap
+  CutPhaseBook cutPhases;                            ///< the cut's work by phase (apps/cut_phases.h)
 };
 
 /// One run from its set-up to its last file.
@@ -140,6 +142,8 @@ void measureStep(RunState& run);
 void recordCurve(RunState& run);
 /// summary.json's figures of the test kind (summaryKeys), appended to `s`.
 void addTestFigures(const RunState& run, std::vector<SummaryValue>& s);
+/// The line of the cut's work by phase the run prints at its end; empty without phases.
+std::string cutPhasesSummaryLine(const RunState& run);
 
 // ---- the step loop (apps/run_loop.cpp) ----
 

@@ -184,6 +184,11 @@ struct TestSpec {
   std::string part;                       ///< the part whose load cell is read (tool, jaw, blade)
   dem::Vec3 direction = -dem::Vec3::UnitZ();  ///< loading direction (unit vector)
   double realSpeed = 0.0;                 ///< study's loading rate (unit: m/s), for reports
+  // Cutting: the work by phase and the full-pass end (apps/cut_phases.h, apps/cut_phases_yaml.cpp).
+  std::optional<dem::Vec3> edge;          ///< test.edge: the blade edge in test.part's frame (unit: m); empty: no phases
+  double bladeDepth = 0.0;                ///< test.blade_depth: edge to the blade's full thickness (unit: m)
+  bool endAtFullPass = false;             ///< test.end: full_pass
+  double fullPassMargin = 0.0;            ///< test.full_pass_margin (unit: m)
 };
 
 /// Solver settings.

@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "apps/cut_phases_yaml.h"
 #include "apps/input_file.h"
 #include "apps/domain_yaml.h"
 #include "apps/units.h"
@@ -465,6 +466,7 @@ class ScenarioParser {
     if (d.norm() < 1e-12) m_problems.addValue(*n->find("direction"), "test.direction", "must have a non-zero length");
     else t.direction = d.normalized();
     t.realSpeed = r.quantity("real_speed", dim::kSpeed, kNonNegative, 0.0);
+    readCutPhaseKeys(r, *n, m_def.specimen, t, m_problems);  // test.edge, blade_depth, end (apps/cut_phases_yaml.cpp)
     r.finish();
   }
 

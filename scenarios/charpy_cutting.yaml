@@ -16,14 +16,25 @@ specimen:
 
 parts:
   # Rig frame (meshes/README.md): cut plane z = 0, blade towards +x at impact, hinge along y.
+  # The rig's two gaps (docs/validation.md, "The rig's unknowns"). The study gives only "a
+  # minimal gap" between the blade and the fixing unit and the gripper.
   gripper:
-    mesh: ../meshes/cutting_gripper.stl     # V-jaws, z -68 .. -8 mm (3 mm below the blade)
+    # V-jaws, z -68 .. -8 mm: 3 mm below the blade's lower face (z = -5 mm). Not a knob: past
+    # the bottom of the swing the blade tilts by its travel / 815 mm and its back end dips
+    # towards the jaws; 3 mm keeps the set-up check's 0.5 mm clearance over the whole run.
+    mesh: ../meshes/cutting_gripper.stl
     unit: mm
     material: steel
   fixing_unit:
-    mesh: ../meshes/cutting_fixing_unit.stl # V-block behind the stalk, z 6 .. 46 mm (1 mm above the blade)
+    # V-block behind the stalk, z 6 .. 46 mm in its mesh: 1 mm above the blade's upper face
+    # (z = 5 mm), the study's "minimal gap". The one knob of the rig: the gap is
+    # 1 mm + position[2]; the study's constraint read as 0.5 .. 3 mm, position[2] in
+    # [-0.5 mm, 2 mm] (docs/validation.md, "The rig's unknowns"), e.g.
+    #   agridem run scenarios/charpy_cutting.yaml --set "parts.fixing_unit.position=[0, 0, 2 mm]"
+    mesh: ../meshes/cutting_fixing_unit.stl
     unit: mm
     material: steel
+    position: [0, 0, 0 mm]
   arm:
     # Flywheel arm with the blade (choice, meshes/README.md): steel, 59.60 kg, I_O = 22.55
     # kg m^2, striker radius 815 mm (the edge straight below the pivot, so it moves level at the
@@ -57,3 +68,8 @@ test:
   part: arm
   direction: [1, 0, 0]
   real_speed: 3.47 m/s
+  # The work by phase (summary.json, docs/output.md): the blade edge in the arm's frame (the
+  # mesh's frame: the pivot at the part's position, the edge 815 mm below it, meshes/README.md)
+  # and the wedge's full thickness 18.66 mm behind the edge (10 mm at 30 deg included).
+  edge: [0, 0, -815 mm]
+  blade_depth: 18.66 mm

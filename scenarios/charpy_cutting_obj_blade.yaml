@@ -30,3 +30,9 @@ parts:
         # z -819.76 .. -811.83 mm: in the rig (pivot at z = 815 mm) -4.76 .. 3.18 mm, 3.2 mm
         # above the gripper and 2.8 mm below the fixing unit.
         position: [-88.9 mm, 31.75 mm, -819.7625 mm]
+
+test:
+  # The edge's middle is placed where the study's edge is, so test.edge of charpy_cutting.yaml
+  # stays ([0, 0, -815 mm]). Full thickness (5/16 in) 5/8 in behind the edge, where the lower
+  # bevel ends (the upper one ends 3/8 in behind it): 15.875 mm.
+  blade_depth: 15.875 mm

@@ -14,3 +14,10 @@ parts:
   # of the wedge's 3 mm and 1 mm (docs/new-cutter.md).
   arm:
     mesh: ../meshes/charpy_arm_with_serrated_blade.stl
+
+test:
+  # The tooth tips are where the wedge's edge was, so test.edge of charpy_cutting.yaml stays
+  # ([0, 0, -815 mm]). The plate is 4 mm thick right from the tips; what passes the stalk's
+  # far side after them is the teeth: the plate is whole across its width from the gullets'
+  # roots, 4 mm (the tooth depth) behind the tips (meshes/README.md).
+  blade_depth: 4 mm

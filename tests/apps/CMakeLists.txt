@@ -82,3 +82,7 @@ foreach(test strict_input set_override)
   target_compile_definitions(apps_${test}_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
   add_dependencies(apps_${test}_test agridem)
 endforeach()
+# The cut's work by phase: a synthetic cut against its closed form and the test keys' messages
+# (instant); the shipped Charpy cut and the full-pass end rule through a run (a few seconds).
+agridem_add_test(apps_cut_phases_test SOURCES cut_phases_test.cpp LIBS agridem_io)
+agridem_add_test(apps_cut_phases_run_test SOURCES cut_phases_run_test.cpp LIBS agridem_io)

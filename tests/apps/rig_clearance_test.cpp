@@ -34,9 +34,11 @@ const PartClearance* clearanceOf(const SetupFindings& f, const std::string& movi
   return nullptr;
 }
 
-void checkRig(const std::string& file) {
-  SCOPED_TRACE(file);
-  const ScenarioDef def = loadScenario((kScenarios / file).string());
+// `lift`: the fixing unit raised by this from the scenario's position (unit: m).
+void checkRig(const std::string& file, double lift = 0.0) {
+  SCOPED_TRACE(file + (lift != 0.0 ? ", fixing unit raised by " + std::to_string(lift * 1e3) + " mm" : ""));
+  ScenarioDef def = loadScenario((kScenarios / file).string());
+  if (lift != 0.0) def.parts[static_cast<size_t>(def.partIndex("fixing_unit"))].position.z() += lift;
   EXPECT_DOUBLE_EQ(def.solver.minClearance, kMinClearance);
   const SetupFindings f = checkScenarioSetup(def);
   for (const std::string& e : f.errors) ADD_FAILURE() << e;
@@ -57,6 +59,16 @@ TEST(RigClearance, CharpySerratedPlateClearsTheGripperAndTheFixingUnit) { checkR
 
 // The example blade of docs/new-cutter.md: an OBJ in inches, turned and placed with `meshes:`.
 TEST(RigClearance, CharpyInchObjBladeClearsTheGripperAndTheFixingUnit) { checkRig("charpy_cutting_obj_blade.yaml"); }
+
+// The study's test as a full pass of the blade: the longest swing of the shipped cuts (16 ms).
+TEST(RigClearance, CharpyFullPassClearsTheGripperAndTheFixingUnit) { checkRig("charpy_cutting_full_pass.yaml"); }
+
+// The fixing unit's gap, the rig's one knob, over the range docs/validation.md calls minimal
+// ("The rig's unknowns": 0.5 .. 3 mm, parts.fixing_unit.position[2] -0.5 .. 2 mm), on the
+// full pass's swing.
+TEST(RigClearance, TheFixingUnitsMinimalGapRangeClearsTheFullPass) {
+  for (double lift : {-0.5e-3, 2e-3}) checkRig("charpy_cutting_full_pass.yaml", lift);
+}
 
 // The check itself: a sweep that could not see an overlap would pass any rig. Two rigs that
 // overlap: the study's wedge swung on to an edge 43 .. 53 mm past the stalk axis (3.0 .. 3.7 deg:
