@@ -4,7 +4,8 @@
 #   bash tools/run_validation.sh [--real-rate] [AGRIDEM]
 #
 # AGRIDEM: the agridem program (default build/apps/agridem). Run from the repository root.
-# Without --real-rate (about 10 minutes on one core): the two Charpy cuts, the cut variants of
+# Without --real-rate (about 10 minutes on one core): the Charpy cuts (the two scenarios and the
+# full pass at three gaps of the fixing unit), the cut variants of
 # docs/validation.md §1, bending and compression at the scenarios' speed-up (x100) and at x10.
 # With --real-rate, also bending and compression at the study's rates (bending to 9.56 s of its
 # 15 s, compression 11.5 s of simulated time: about 3.8 and 4.6 million steps, 40-75 minutes each).
@@ -38,6 +39,10 @@ printf 'name: cut_pithc\ninclude: %s\nbond_types:\n  pith_tangential:\n    compr
 
 run charpy_cutting scenarios/charpy_cutting.yaml
 run charpy_cutting_serrated scenarios/charpy_cutting_serrated.yaml
+# The study's test as a full pass, at the fixing unit's gap of 1, 0.5 and 3 mm (§1, "Work by phase").
+run charpy_cutting_full_pass scenarios/charpy_cutting_full_pass.yaml
+run full_pass_gap05 scenarios/charpy_cutting_full_pass.yaml --set "parts.fixing_unit.position[2]=-0.5 mm"
+run full_pass_gap3 scenarios/charpy_cutting_full_pass.yaml --set "parts.fixing_unit.position[2]=2 mm"
 for v in cut_long cut_long_fix3 cut_mass cut_gap01 cut_gap03 cut_fix3 cut_pithc; do
   run "$v" "results/variants/$v.yaml"
 done
