@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <cstdlib>
@@ -101,6 +102,8 @@ TEST(Preview, CheckAndRunRefuseWhatTheSetUpCheckRefuses) {
   const size_t at = text.find("interval: 0.5 ms");
   ASSERT_NE(at, std::string::npos);
   text.replace(at, 16, "interval: 1e-30 s");
+  // Its line in the file (the copy keeps the lines of the scenario).
+  const std::string line = std::to_string(1 + std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
   // The copy lives in the scratch folder: its include and meshes point at the project's.
   auto replaceOnce = [&text](const std::string& from, const std::string& to) {
     const size_t where = text.find(from);
@@ -117,7 +120,7 @@ TEST(Preview, CheckAndRunRefuseWhatTheSetUpCheckRefuses) {
   const Result check = runCli("check " + scenario.string());
   const Result run = runCli("run " + scenario.string() + " -o " + (dir.path() / "out").string() + " -q");
   EXPECT_EQ(check.exitCode, kExitInvalidInput) << check.output;
-  EXPECT_NE(check.output.find("interval.yaml:52: output.interval = 1e-30 s: must be >= the time step of a coupled step"),
+  EXPECT_NE(check.output.find("interval.yaml:" + line + ": output.interval = 1e-30 s: must be >= the time step of a coupled step"),
             std::string::npos)
       << check.output;
   EXPECT_EQ(run.exitCode, kExitInvalidInput) << run.output;
