@@ -108,9 +108,13 @@ std::string cutPhasesLine(const CutPhaseBook& book, double speed) {
                 "peak while crossing %.1f N",
                 speed, book.impulse(kCrossing) * speed, book.impulse(kWedgePassing) * speed,
                 book.impulse(kAfter) * speed, book.peakCrossing());
-  return std::string(text) + "; the edge meets the stalk: " + milliseconds(book.edgeMeetsStalkTime()) +
-         ", passes its far side: " + milliseconds(book.edgePastFarSideTime()) +
-         ", the full thickness passes it: " + milliseconds(book.fullThicknessPastFarSideTime());
+  std::string line = std::string(text) + "; the edge meets the stalk: " + milliseconds(book.edgeMeetsStalkTime()) +
+                     ", passes its far side: " + milliseconds(book.edgePastFarSideTime()) +
+                     ", the full thickness passes it: " + milliseconds(book.fullThicknessPastFarSideTime());
+  // A run asked to end at the full pass that ended before it (solver.duration, --steps, a stop).
+  if (book.geometry().endAtFullPass && !book.fullPassReached())
+    line += "; test.end: full_pass: not reached (the run ended first; solver.duration is the cap)";
+  return line;
 }
 
 }  // namespace app

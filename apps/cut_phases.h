@@ -89,7 +89,8 @@ class CutPhaseBook {
 };
 
 /// The line the run prints at its end: the work of each phase at `speed` (unit: m/s, the
-/// trapezoid method's), the peak while crossing and the times; empty when not enabled.
+/// trapezoid method's), the peak while crossing and the times, and whether a full pass asked
+/// for (test.end: full_pass) was not reached; empty when not enabled.
 std::string cutPhasesLine(const CutPhaseBook& book, double speed);
 
 }  // namespace app

@@ -110,6 +110,7 @@ TEST(CutPhases, TheFullPassEndsWhenTheFullThicknessIsTheMarginPastTheFarSide) {
   g.fullPassMargin = 2.5e-3;
   CutPhaseBook book;
   book.start(g, 0.0, c.depth(0.0));
+  EXPECT_NE(cutPhasesLine(book, 3.47).find("full_pass: not reached"), std::string::npos) << "not yet at the start";
   int k = 0;
   while (!book.fullPassReached() && k < 100000) {
     ++k;
@@ -119,6 +120,7 @@ TEST(CutPhases, TheFullPassEndsWhenTheFullThicknessIsTheMarginPastTheFarSide) {
   // The first step at or past the point: within one step after it.
   EXPECT_GE(k * c.dt, tEnd - 1e-12);
   EXPECT_LT(k * c.dt, tEnd + c.dt);
+  EXPECT_EQ(cutPhasesLine(book, 3.47).find("not reached"), std::string::npos) << cutPhasesLine(book, 3.47);
 }
 
 TEST(CutPhases, AnEdgeThatStartsInsideTheStalkMetItAtTheStart) {
