@@ -30,12 +30,14 @@ void applyBondTypeSpec(const BondTypeSpec& b, const std::string& model, dem::Bon
   t.law = model == "parallel" ? dem::BondLaw::ParallelBond : dem::BondLaw::TimoshenkoBeam;
   t.youngsModulus = b.youngsModulus;
   t.poissonRatio = b.poissonRatio;
-  t.maxCompressiveStress = b.compressionStrength;
-  t.maxTensileStress = b.tensionStrength;
-  t.maxShearStress = b.shearStrength;
+  t.maxCompressiveStress = b.compressionStrength * b.strengthScale;
+  t.maxTensileStress = b.tensionStrength * b.strengthScale;
+  t.maxShearStress = b.shearStrength * b.strengthScale;
   t.dampingCoefficient = b.damping;
   t.strengthCoV = b.strengthCov;
   t.radiusMultiplier = b.radiusMultiplier;
+  t.normalStiffnessPerArea = b.normalStiffnessPerArea;
+  t.shearStiffnessPerArea = b.shearStiffnessPerArea;
 }
 
 // The specimen's particles.

@@ -116,6 +116,10 @@ struct BondTypeSpec {
   double damping = 0.5;              ///< fraction of critical
   double radiusMultiplier = 1.0;
   double strengthCov = 0.0;          ///< coefficient of variation of the strengths
+  double strengthScale = 1.0;        ///< the three strengths above are multiplied by it (a fitted factor)
+  /// Parallel bond only: stiffnesses per unit area k_n, k_s (unit: Pa/m = N/m^3); 0: E/L, G/L.
+  double normalStiffnessPerArea = 0.0;
+  double shearStiffnessPerArea = 0.0;
 };
 
 /// Bond model settings.
@@ -123,6 +127,10 @@ struct BondSettings {
   std::string model = "timoshenko";  ///< "timoshenko" or "parallel"
   double gapTolerance = 1e-3;        ///< bond spheres whose gap is at most this x the smaller radius
   unsigned seed = 1;                 ///< strength sampling
+  /// `strength_scale: {factor, types}`: one factor on the strengths of several bond types (a
+  /// calibration fits it as one key); applied into BondTypeSpec::strengthScale while loading.
+  double strengthScaleFactor = 1.0;
+  std::vector<std::string> strengthScaleTypes;  ///< bond type names; empty: every type
 };
 
 enum class PartMotion { Static, Kinematic, Dynamic };

@@ -108,6 +108,7 @@ class ScenarioParser {
     parseSpecimen(root.map("specimen", true));
     parseBondTypes(root.get("bond_types"));
     parseBonds(root.map("bonds", false));
+    checkParallelOnlyKeys();
     parseParts(root.get("parts"));
     parseSolver(root.map("solver", true));
     parseOutput(root.map("output", false));
@@ -336,6 +337,13 @@ class ScenarioParser {
       b.damping = r.quantity("damping", dim::kDimensionless, kNonNegative, b.damping);
       b.radiusMultiplier = r.quantity("radius_multiplier", dim::kDimensionless, Range{0.0, 1.0, true, false}, 1.0);
       b.strengthCov = r.quantity("strength_cov", dim::kDimensionless, Range{0.0, 1.0, false, true}, 0.0);
+      // One factor on all three strengths: what a calibration fits, the table's values kept.
+      b.strengthScale = r.quantity("strength_scale", dim::kDimensionless, kPositive, 1.0);
+      // The parallel bond's stiffnesses per unit area (N/m^3), checked against bonds.model below.
+      for (const char* key : {"normal_stiffness_per_area", "shear_stiffness_per_area"})
+        if (const YamlNode* k = v.find(key)) m_parallelOnlyKeys.push_back({k, p + "." + key});
+      b.normalStiffnessPerArea = r.quantity("normal_stiffness_per_area", dim::kStiffnessPerArea, kPositive, 0.0);
+      b.shearStiffnessPerArea = r.quantity("shear_stiffness_per_area", dim::kStiffnessPerArea, kPositive, 0.0);
       r.finish();
       m_def.bondTypes.push_back(b);
     });
@@ -347,7 +355,42 @@ class ScenarioParser {
     m_def.bonds.model = r.choice("model", {"timoshenko", "parallel"}, false).value_or("timoshenko");
     m_def.bonds.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, Range{0.0, 1.0, false, false}, 1e-3);
     m_def.bonds.seed = static_cast<unsigned>(r.integer("seed", 0, 4294967295LL, false).value_or(1));
+    if (const YamlNode* scale = r.map("strength_scale", false)) parseStrengthScale(*scale);
     r.finish();
+  }
+
+  // bonds.strength_scale: {factor: F, types: [a, b]}: the types' three strengths times F (over
+  // their own strength_scale), so that one key scales several types together.
+  void parseStrengthScale(const YamlNode& n) {
+    MapReader r(n, "bonds.strength_scale", m_problems);
+    BondSettings& b = m_def.bonds;
+    b.strengthScaleFactor = r.quantity("factor", dim::kDimensionless, kPositive, true).value_or(1.0);
+    if (const YamlNode* types = r.get("types")) {
+      const bool ok = types->kind == Kind::Sequence && !types->items.empty() &&
+                      std::all_of(types->items.begin(), types->items.end(),
+                                  [](const YamlNode& t) { return t.kind == Kind::Scalar; });
+      if (!ok) m_problems.addValue(*types, "bonds.strength_scale.types", "must be a list of bond type names, e.g. [bark_axial, bark_tangential]");
+      for (size_t i = 0; ok && i < types->items.size(); ++i) {
+        const YamlNode& t = types->items[i];
+        const bool known = std::any_of(m_def.bondTypes.begin(), m_def.bondTypes.end(),
+                                       [&t](const BondTypeSpec& bt) { return bt.name == t.scalar; });
+        if (!known) m_problems.addValue(t, "bonds.strength_scale.types[" + std::to_string(i) + "]", "not a bond type of bond_types");
+        b.strengthScaleTypes.push_back(t.scalar);
+      }
+    }
+    r.finish();
+    for (BondTypeSpec& bt : m_def.bondTypes)
+      if (b.strengthScaleTypes.empty() ||
+          std::find(b.strengthScaleTypes.begin(), b.strengthScaleTypes.end(), bt.name) != b.strengthScaleTypes.end())
+        bt.strengthScale *= b.strengthScaleFactor;
+  }
+
+  // A stiffness per unit area is a parameter of the parallel law only; the Timoshenko beam
+  // would ignore it, so it is refused there rather than dropped silently.
+  void checkParallelOnlyKeys() {
+    if (m_def.bonds.model == "parallel") return;
+    for (const auto& [node, path] : m_parallelOnlyKeys)
+      m_problems.addValue(*node, path, "only read by the parallel bond law (bonds.model: parallel)");
   }
 
   void parseParts(const YamlNode* n) {
@@ -572,6 +615,7 @@ class ScenarioParser {
   Problems m_problems;
   ScenarioDef m_def;
   std::vector<NameRef> m_nameRefs;
+  std::vector<std::pair<const YamlNode*, std::string>> m_parallelOnlyKeys;  ///< bond_types' k_n, k_s given
   std::vector<const YamlNode*> m_templateNodes;
   const YamlNode* m_internode = nullptr;  // the specimen map when it is an internode
 };

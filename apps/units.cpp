@@ -179,6 +179,7 @@ std::string describeDimension(const Dimension& d) {
       {dim::kMomentOfInertia, "moment of inertia (kg m^2)"},
       {dim::kAngle, "angle (deg, rad)"},
       {dim::kAngularSpeed, "angular speed (rad/s, rpm)"},
+      {dim::kStiffnessPerArea, "stiffness per area (N/m^3, Pa/m)"},
   };
   for (const Named& n : kNamed)
     if (n.d == d) return n.text;

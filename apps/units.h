@@ -36,6 +36,7 @@ inline constexpr Dimension kEnergy{1, 2, -2, 0};
 inline constexpr Dimension kMomentOfInertia{1, 2, 0, 0};
 inline constexpr Dimension kAngle{0, 0, 0, 1};
 inline constexpr Dimension kAngularSpeed{0, 0, -1, 1};
+inline constexpr Dimension kStiffnessPerArea{1, -2, -2, 0};  ///< a bond's k_n, k_s: Pa/m = N/m^3
 }  // namespace dim
 
 /// Human name of a dimension with an example unit, for messages: "length (m, mm)",
