@@ -82,3 +82,8 @@ foreach(test strict_input set_override)
   target_compile_definitions(apps_${test}_test PRIVATE AGRIDEM_CLI="$<TARGET_FILE:agridem>")
   add_dependencies(apps_${test}_test agridem)
 endforeach()
+# The calibrated set (docs/validation.md, "A calibrated set"): the scenarios load, the set reaches
+# the bond types, the keys it rests on and their messages, 20 steps of the cut (a few seconds);
+# the calibrated cut's 10 ms within 5 % of the measured 17.57 J (label slow).
+agridem_add_test(apps_calibrated_scenario_test SOURCES calibrated_scenario_test.cpp LIBS agridem_io)
+agridem_add_test(apps_calibrated_cut_slow_test SOURCES calibrated_cut_slow_test.cpp LIBS agridem_io LABELS slow)

@@ -1,0 +1,62 @@
+# The maize internode of scenarios/maize_internode.yaml (the study's Tables 1-6) with a
+# calibrated set (docs/validation.md, "A calibrated set"): the same keys, and three changes,
+# each marked "calibrated" below:
+#   - the internode by the tissue rule at r = 1.71749 mm (2/3 of the study's radius: the first
+#     radius at which two blades differ by more than the layouts' spread, docs/validation.md §4);
+#   - the pith axial strengths x 0.01 (a reading, not fitted: a strain at break of 3 % against
+#     E = 10 MPa instead of Table 5's 300 %; docs/validation.md §1, "The pith, read five ways");
+#   - the bark bonds' strengths (bark_axial, bark_tangential) x F, F fitted with agridem
+#     calibrate to the study's measured cutting work, 17.57 J (cutting_work_trapezoid_J of
+#     scenarios/charpy_cutting_calibrated.yaml, 10 ms):
+#       agridem calibrate studies/calibrate_cut.yaml -o results/calibrate_cut --jobs 1
+# Included by scenarios/*_calibrated.yaml; a test scenario switches sets by the file it
+# includes (maize_internode.yaml: the tables as read).
+
+materials:
+  # Table 2: particle materials (E = 2 G (1 + nu) is computed from the shear modulus).
+  bark:  {density: 2650 kg/m^3, shear_modulus: 1.0e8 Pa, poisson: 0.25}
+  pith:  {density: 2650 kg/m^3, shear_modulus: 1.0e6 Pa, poisson: 0.25}
+  # Machine parts, choice (model.md §4): steel.
+  steel: {density: 7850 kg/m^3, youngs_modulus: 2.1e11 Pa, poisson: 0.3}
+
+contact:
+  # Table 3: Hertz-Mindlin (no slip), both particle-particle and particle-geometry.
+  particle_particle: {restitution: 0.5, friction: 0.3, rolling_friction: 0.01}
+  particle_geometry: {restitution: 0.5, friction: 0.3, rolling_friction: 0.01}
+  attractive_normal_force: true
+
+specimen:
+  # Table 1: the internode (moisture content 64.67 %, circular section).
+  type: internode
+  diameter: 24.80 mm
+  length: 120.63 mm
+  real_mass: 42.52 g
+  # Table 2: one sphere radius for every sphere; bark P1/P2 are two-sphere clumps.
+  sphere_radius: 1.71749 mm      # calibrated: 2/3 of Table 2's 2.57623 mm, laid by the tissue rule
+  resolution_rule: tissue        # calibrated: the tissue's areas, EI, mass and strengths at any r (docs/specimen.md)
+  clump_spacing: 0 mm            # choice: centre spacing of a clump's two spheres = r (0: r)
+  bark_columns: 0                # choice: as many as fit around each ring
+  layer_pitch: 0 mm              # choice: 0 = 2 r, touching layers
+  gap_tolerance: 0.2             # choice: spheres within 0.2 r of touching are bonded
+  target_mass: 0 g               # 0: keep the density of Table 2 (the summary reports the mass)
+  seed: 0
+
+bonds:
+  model: timoshenko              # Brown, Chen & Ooi (2014); "parallel" for EDEM's parallel bond
+  # calibrated: the bark bonds' three strengths times this factor (fitted, see the header).
+  strength_scale: {factor: 5.030047246355779, types: [bark_axial, bark_tangential]}
+
+bond_types:
+  # Tables 4-6: Timoshenko-beam bonds, by the particle types of their ends (model.md §5).
+  # damping: fraction of critical damping per degree of freedom (choice, docs/model.md §5).
+  bark_axial:      {youngs_modulus: 1.0e8 Pa, poisson: 0.15, compression_strength: 7.5 MPa,
+                    tension_strength: 10.0 MPa, shear_strength: 5.0 MPa, damping: 0.5, radius_multiplier: 1.0}
+  bark_tangential: {youngs_modulus: 1.0e8 Pa, poisson: 0.15, compression_strength: 3.75 MPa,
+                    tension_strength: 5.0 MPa, shear_strength: 2.5 MPa, damping: 0.5, radius_multiplier: 1.0}
+  pith_axial:      {youngs_modulus: 1.0e7 Pa, poisson: 0.15, compression_strength: 20 MPa,
+                    tension_strength: 30 MPa, shear_strength: 15 MPa, damping: 0.5, radius_multiplier: 1.0,
+                    strength_scale: 0.01}   # calibrated (a reading): 0.2 / 0.3 / 0.15 MPa
+  pith_tangential: {youngs_modulus: 1.0e6 Pa, poisson: 0.15, compression_strength: 10 kPa,
+                    tension_strength: 1.0 MPa, shear_strength: 0.5 MPa, damping: 0.5, radius_multiplier: 0.5}
+  pith_to_bark:    {youngs_modulus: 1.0e8 Pa, poisson: 0.15, compression_strength: 13 MPa,
+                    tension_strength: 20 MPa, shear_strength: 10 MPa, damping: 0.5, radius_multiplier: 0.5}
