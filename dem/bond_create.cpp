@@ -146,6 +146,8 @@ void fillBondBlocks(WorldState& s) {
   BondTable& bt = s.bonds;
   const int n = static_cast<int>(bt.particleA.size());
   bt.blocks.assign((n + kBondBlockSize - 1) / kBondBlockSize, BondBlock{});
+  bt.slotOfBond.resize(static_cast<size_t>(n));
+  bt.inactiveLanes = 0;
   bt.historyOffset = 0;
   for (int k = 0; k < n; ++k) {
     BondBlock& blk = bt.blocks[k / kBondBlockSize];
@@ -162,6 +164,8 @@ void fillBondBlocks(WorldState& s) {
     if (blk.lane[c] == BondLane::TimoshenkoLanes) ++blk.timoshenkoLaneCount;
     if (!lanes) ++blk.generalCount;
     if (lanes && (bt.localAttachA[k] != Vec3::Zero() || bt.localAttachB[k] != Vec3::Zero())) ++blk.offsetCount;
+    blk.bond[c] = k;
+    bt.slotOfBond[static_cast<size_t>(k)] = k;
     blk.particleA[c] = bt.particleA[k];
     blk.particleB[c] = bt.particleB[k];
     blk.maxParticle = std::max({blk.maxParticle, bt.particleA[k], bt.particleB[k]});

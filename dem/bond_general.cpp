@@ -156,11 +156,7 @@ void breakBond(WorldState& s, int k, BondBlock& blk, int lane, const BondKernelO
   bt.events.push_back(e);
   bt.history.push_back(e);
   bt.state[k] = BondState::Broken;
-  if (blk.lane[lane] == BondLane::ParallelLanes) --blk.parallelLaneCount;
-  if (blk.lane[lane] == BondLane::TimoshenkoLanes) --blk.timoshenkoLaneCount;
-  if (blk.lane[lane] == BondLane::ParallelGeneral || blk.lane[lane] == BondLane::TimoshenkoGeneral)
-    --blk.generalCount;
-  blk.lane[lane] = BondLane::Inactive;
+  retireBondLane(bt, blk, lane);
   --bt.intactCount;
   totals.breakage += out.energy;
   // From now on the two particles meet through the contact law: their sphere pairs leave the

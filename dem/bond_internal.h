@@ -3,6 +3,7 @@
 //   bond_general.cpp  the general kernels of both laws, the break, generalBond
 //   bond_lanes.h      the vectorised lane kernels (inlined into bond_stage.cpp)
 //   bond_stage.cpp    the bond stage: gather, lane kernels, scatter, hand-over to generalBond
+//   bond_compact.cpp  the broken bonds' lanes out of the blocks
 #pragma once
 
 #include <algorithm>
@@ -37,5 +38,29 @@ struct BondTotals {
 /// conventions. Adds its loads to the particles and writes them to its lane, or breaks it.
 /// The lane kernels (bond_lanes.h) hand over the bonds they do not cover exactly.
 void generalBond(WorldState& s, int k, BondBlock& blk, int lane, BondTotals& totals);
+
+/// The block of bond k's lane (an intact bond's, or a broken one's not yet taken out), and the
+/// lane in it.
+inline BondBlock& blockOfBond(BondTable& bt, int k, int* lane) {
+  const int slot = bt.slotOfBond[static_cast<size_t>(k)];
+  *lane = slot % kBondBlockSize;
+  return bt.blocks[static_cast<size_t>(slot / kBondBlockSize)];
+}
+
+/// A bond that breaks or leaves with its particle: its lane Inactive, off its kind's count, and
+/// counted for compactBondLanes.
+void retireBondLane(BondTable& bt, BondBlock& blk, int lane);
+
+/// Takes the broken bonds' lanes out of the blocks once kBondCompactionLanes of them have
+/// gathered (bond_compact.cpp): the later lanes move down in bond order, so that the blocks
+/// stay full and every particle's loads are summed in the same order as before. Called by
+/// computeBondForces before the lane kernels (on one thread).
+void compactBondLanes(BondTable& bt);
+
+/// Broken lanes that make compactBondLanes run: a group of the lane kernels (kLaneGroup, so
+/// that a compaction saves at least one group a step). A dead lane costs a step about 280
+/// instructions on the Charpy cut; a compaction moves at most every lane once (about 100
+/// doubles each), so it pays for itself within a few hundred steps.
+inline constexpr int kBondCompactionLanes = 8;
 
 }  // namespace dem

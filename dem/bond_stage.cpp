@@ -337,15 +337,18 @@ void scatterBondBlock(WorldState& s, int blockIndex, bool anyDamped, BondTotals&
   const double* kept = blk.keep;
   const double* power = anyDamped ? blk.dampingPower : nullptr;
   // Scatter: groups of four lanes into bt.endLoadSums where the processor has AVX2, the rest
-  // one lane at a time into the particles' loads. The energy and dissipation are summed
-  // locally: summed bond by bond into `totals` (in memory), they made a chain of dependent
-  // adds through the loop.
+  // one lane at a time into the same sums there (the same adds as the vector ones: a lane's
+  // loads take one way wherever compactBondLanes puts it), and into the particles' loads
+  // elsewhere. The energy and dissipation are summed locally: summed bond by bond into
+  // `totals` (in memory), they made a chain of dependent adds through the loop.
   int vectorLanes = 0, keptCount = 0;
   double elastic = 0.0, damping = 0.0;
+  bool intoSums = false;
 #if AGRIDEM_X86_AVX2
   if (cpuHasAvx2()) {
     vectorLanes = count - count % 4;
     keptCount = scatterFourLanesAvx2(blk, kept, power, vectorLanes, bt.endLoadSums.data(), &elastic, &damping);
+    intoSums = true;
   }
 #endif
   Vec3* force = s.force.data();
@@ -356,6 +359,17 @@ void scatterBondBlock(WorldState& s, int blockIndex, bool anyDamped, BondTotals&
     elastic += f[kStrainEnergy][c];
     if (power) damping += power[c];
     const int a = blk.particleA[c], b = blk.particleB[c];
+    if (intoSums) {
+      EndLoadSum& sumA = bt.endLoadSums[static_cast<size_t>(a)];
+      EndLoadSum& sumB = bt.endLoadSums[static_cast<size_t>(b)];
+      for (int i = 0; i < 3; ++i) {
+        sumA.force[i] -= f[kForceOnBX + i][c];
+        sumA.torque[i] += f[kTorqueOnAX + i][c];
+        sumB.force[i] += f[kForceOnBX + i][c];
+        sumB.torque[i] += f[kTorqueOnBX + i][c];
+      }
+      continue;
+    }
     const Vec3 forceOnB(f[kForceOnBX][c], f[kForceOnBX + 1][c], f[kForceOnBX + 2][c]);
     force[a] -= forceOnB;
     force[b] += forceOnB;
@@ -368,9 +382,8 @@ void scatterBondBlock(WorldState& s, int blockIndex, bool anyDamped, BondTotals&
   // The lanes that no lane kernel kept, to the general kernel (which may break a bond and
   // change the block's counts).
   if (keptCount != blk.parallelLaneCount + blk.timoshenkoLaneCount || blk.generalCount > 0) {
-    const int firstBond = blockIndex * kBondBlockSize;
     for (int c = 0; c < count; ++c)
-      if (kept[c] == 0.0 && blk.lane[c] != BondLane::Inactive) generalBond(s, firstBond + c, blk, c, totals);
+      if (kept[c] == 0.0 && blk.lane[c] != BondLane::Inactive) generalBond(s, blk.bond[c], blk, c, totals);
   }
 }
 
@@ -385,13 +398,14 @@ void computeBondForces(WorldState& s) {
   // Dashpots in any bond type: the Timoshenko lanes gather velocities only then.
   bool anyDamped = false;
   for (const BondTypeDef& t : s.def.bondTypes) anyDamped = anyDamped || t.dampingCoefficient > 0.0;
+  compactBondLanes(bt);  // the broken bonds' lanes out, once a group of them has gathered
   BondTotals totals;
   const int blockCount = static_cast<int>(bt.blocks.size());
   if (bt.generalKernelOnly) {
     for (int i = 0; i < blockCount; ++i) {
       BondBlock& blk = bt.blocks[i];
       for (int c = 0; c < blk.laneCount; ++c)
-        if (blk.lane[c] != BondLane::Inactive) generalBond(s, i * kBondBlockSize + c, blk, c, totals);
+        if (blk.lane[c] != BondLane::Inactive) generalBond(s, blk.bond[c], blk, c, totals);
     }
   } else {
     // The lane kernels of the blocks on the threads (each writes its block only), then the
@@ -422,8 +436,8 @@ void updateBondLoads(WorldState& s) {
       L = BondLoads{};
       continue;
     }
-    const auto& f = bt.blocks[k / kBondBlockSize].field;
-    const int c = k % kBondBlockSize;
+    int c = 0;
+    const auto& f = blockOfBond(bt, k, &c).field;
     L.forceOnB = Vec3(f[kForceOnBX][c], f[kForceOnBX + 1][c], f[kForceOnBX + 2][c]);
     L.forceOnA = -L.forceOnB;
     L.torqueOnA = Vec3(f[kTorqueOnAX][c], f[kTorqueOnAX + 1][c], f[kTorqueOnAX + 2][c]);

@@ -32,7 +32,7 @@ enum class BondState : uint8_t { Intact, Broken };
 
 /// How the step computes one bond (BondBlock::lane).
 enum class BondLane : uint8_t {
-  Inactive,            ///< broken, or past the last bond of the last block
+  Inactive,            ///< broken (until compactBondLanes takes the lane out), or past the last bond
   ParallelLanes,       ///< parallel bond by the vectorised lane kernel (dem/bond_lanes.h)
   TimoshenkoLanes,     ///< Timoshenko beam by the vectorised lane kernel
   ParallelGeneral,     ///< parallel bond by the general kernel only: local damping
@@ -80,11 +80,13 @@ enum BondField : int {
   kBondFieldCount
 };
 
-/// The step's data of kBondBlockSize consecutive bonds: bond k is lane k % kBondBlockSize of
-/// block k / kBondBlockSize. One array of lanes per field, so that the step's loop over the
-/// lanes of a block vectorises (dem/bond_stage.cpp).
+/// The step's data of up to kBondBlockSize bonds, in bond order: at creation bond k is lane
+/// k % kBondBlockSize of block k / kBondBlockSize; compactBondLanes then takes the broken bonds'
+/// lanes out, moving the later lanes down in order (BondTable::slotOfBond and BondBlock::bond
+/// map the two ways). One array of lanes per field, so that the step's loop over the lanes of a
+/// block vectorises (dem/bond_stage.cpp).
 struct BondBlock {
-  int laneCount = 0;                    ///< bonds in this block (kBondBlockSize but in the last)
+  int laneCount = 0;                    ///< lanes in use (kBondBlockSize but in the last block)
   int parallelLaneCount = 0;         ///< lanes of kind ParallelLanes
   int timoshenkoLaneCount = 0;       ///< lanes of kind TimoshenkoLanes
   int generalCount = 0;                 ///< lanes of kind ParallelGeneral or TimoshenkoGeneral
@@ -95,6 +97,7 @@ struct BondBlock {
   /// where it is not the last particle (the fourth, the next particle's, is dropped).
   int maxParticle = 0;
   BondLane lane[kBondBlockSize] = {};
+  int bond[kBondBlockSize] = {};        ///< the bond (index into BondTable) of each lane
   int particleA[kBondBlockSize] = {};
   int particleB[kBondBlockSize] = {};
   double field[kBondFieldCount][kBondBlockSize] = {};
@@ -147,6 +150,15 @@ struct BondTable {
   /// The step's per-bond data in blocks of kBondBlockSize bonds: the constants above that the
   /// kernels read, the parallel bond's history, and the last step's loads.
   std::vector<BondBlock> blocks;
+  /// Per bond: its lane in the blocks as block * kBondBlockSize + lane; -1 once a broken bond's
+  /// lane has left them (compactBondLanes).
+  std::vector<int> slotOfBond;
+  /// Lanes of broken bonds still in the blocks (computed and dropped each step until
+  /// compactBondLanes takes them out).
+  int inactiveLanes = 0;
+  /// Test hook: false leaves the broken bonds' lanes in the blocks (the layout of creation), so
+  /// that tests can compare the compacted layout with it on the same world.
+  bool compactLanes = true;
   /// 0 or kHistoryRows: which copy of the parallel bond's history in the blocks is current.
   /// The step reads it and writes the other in every lane (so that the vectorised loop needs
   /// no conditional stores, and a lane it hands to the general kernel still finds the last

@@ -64,8 +64,8 @@ bool anyParticleOutside(const WorldState& s) {
 /// this step (unit: J).
 double removeBond(WorldState& s, int k) {
   BondTable& bt = s.bonds;
-  BondBlock& blk = bt.blocks[k / kBondBlockSize];
-  const int lane = k % kBondBlockSize;
+  int lane = 0;
+  BondBlock& blk = blockOfBond(bt, k, &lane);
   const double strain = blk.field[kStrainEnergy][lane];
   const auto& f = blk.field;
   const Vec3 forceOnB(f[kForceOnBX][lane], f[kForceOnBX + 1][lane], f[kForceOnBX + 2][lane]);
@@ -79,10 +79,7 @@ double removeBond(WorldState& s, int k) {
     s.torque[endB] -= Vec3(f[kTorqueOnBX][lane], f[kTorqueOnBX + 1][lane], f[kTorqueOnBX + 2][lane]);
   }
   bt.state[k] = BondState::Broken;
-  if (blk.lane[lane] == BondLane::ParallelLanes) --blk.parallelLaneCount;
-  if (blk.lane[lane] == BondLane::TimoshenkoLanes) --blk.timoshenkoLaneCount;
-  if (blk.lane[lane] == BondLane::ParallelGeneral || blk.lane[lane] == BondLane::TimoshenkoGeneral) --blk.generalCount;
-  blk.lane[lane] = BondLane::Inactive;
+  retireBondLane(bt, blk, lane);
   --bt.intactCount;
   ++s.bondsRemovedWithParticles;
   const int a = bt.particleA[k], b = bt.particleB[k];

@@ -21,7 +21,7 @@ namespace {
 
 constexpr char kMagic[8] = {'A', 'G', 'D', 'E', 'M', 'W', 'C', 'K'};
 /// Raised whenever visitState changes (a field added, removed or reordered).
-constexpr uint32_t kFormatVersion = 4;
+constexpr uint32_t kFormatVersion = 5;
 
 /// FNV-1a, 64 bits, of the payload: a corrupted file is refused instead of stepped.
 uint64_t checksum(const uint8_t* data, size_t size) {
@@ -194,6 +194,7 @@ void io(A& a, BondBlock& b) {
   io(a, b.offsetCount);
   io(a, b.maxParticle);
   io(a, b.lane);
+  io(a, b.bond);
   io(a, b.particleA);
   io(a, b.particleB);
   for (auto& row : b.field) io(a, row);
@@ -348,7 +349,13 @@ void visitState(A& a, WorldState& s) {
   // Bonds: states, the blocks (history rows, lane kinds after breaks, last loads), breaks.
   BondTable& bt = s.bonds;
   ioFixed(a, bt.state, "bond states");
-  ioFixed(a, bt.blocks, "bond blocks");
+  // The blocks' count shrinks as compactBondLanes takes broken lanes out.
+  ioList(a, bt.blocks, "bond blocks");
+  if (bt.blocks.size() > (bt.state.size() + kBondBlockSize - 1) / kBondBlockSize)
+    throw CheckpointError("dem checkpoint: bond blocks: " + std::to_string(bt.blocks.size()) + " for " +
+                          std::to_string(bt.state.size()) + " bonds");
+  ioFixed(a, bt.slotOfBond, "bond lanes");
+  io(a, bt.inactiveLanes);
   io(a, bt.historyOffset);
   ioFixed(a, bt.endLoadSums, "bond end load sums");
   io(a, bt.laneBondSteps);

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -279,6 +280,95 @@ TEST(BondKernels, LargeStepRotationsAreHandedOverExactly) {
       EXPECT_NEAR(a.strainEnergy, b.strainEnergy, 1e-12 * b.strainEnergy);
     }
   }
+}
+
+/// Whether two arrays (of 3-vectors, quaternions, bond loads) hold the same bits.
+template <typename Array>
+bool sameBits(const Array& a, const Array& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(a[0])) == 0;
+}
+
+TEST(BondKernels, CompactedLanesGiveTheSameBits) {
+  // Weak bonds of both laws shaken hard (clumps, dashpots, a locally damped type for the
+  // general lanes): many break. One world takes the broken lanes out of its blocks
+  // (compactBondLanes), its twin keeps them: the particles' states, loads and every bond's
+  // loads are the same to the bit at every step, the same bonds break in the same steps, and
+  // the compacted world computes fewer lanes. Only the energy sums regroup (round-off).
+  std::vector<BondTypeDef> types = {bondType(BondLaw::ParallelBond, 0.1), bondType(BondLaw::TimoshenkoBeam, 0.1),
+                                    bondType(BondLaw::TimoshenkoBeam, 0.2, BondDampingConvention::LocalForceFraction)};
+  for (BondTypeDef& t : types) t.maxTensileStress = t.maxCompressiveStress = t.maxShearStress = 4e5;
+  const WorldDef def = latticeDef(4, 4, 5, types, true);
+  World compacted(def), kept(def);
+  kept.stateUnchecked().bonds.compactLanes = false;
+  shake(compacted, kept, 0.3, 100.0, 5);
+  const size_t blocksAtStart = compacted.stateUnchecked().bonds.blocks.size();
+  ASSERT_EQ(blocksAtStart, 3u);
+  int compactions = 0;
+  for (int step = 0; step < 400; ++step) {
+    const size_t blocksBefore = compacted.stateUnchecked().bonds.blocks.size();
+    const int deadBefore = compacted.stateUnchecked().bonds.inactiveLanes;
+    ASSERT_EQ(compacted.step() & kStepNonFinite, 0u);
+    ASSERT_EQ(kept.step() & kStepNonFinite, 0u);
+    const WorldState &a = compacted.stateUnchecked(), &b = kept.stateUnchecked();
+    if (a.bonds.inactiveLanes < deadBefore || a.bonds.blocks.size() < blocksBefore) ++compactions;
+    ASSERT_TRUE(sameBits(a.position, b.position)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.orientation, b.orientation)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.velocity, b.velocity)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.angularVelocity, b.angularVelocity)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.force, b.force)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.torque, b.torque)) << "step " << step;
+    ASSERT_TRUE(sameBits(compacted.bondLoads(), kept.bondLoads())) << "step " << step;
+    ASSERT_EQ(compacted.bondBreakHistory().size(), kept.bondBreakHistory().size()) << "step " << step;
+    EXPECT_NEAR(a.energy.bondElastic, b.energy.bondElastic, 1e-12 * b.energy.bondElastic + 1e-300) << step;
+    EXPECT_NEAR(a.energy.dissipatedBondDamping, b.energy.dissipatedBondDamping,
+                1e-12 * b.energy.dissipatedBondDamping + 1e-300) << step;
+  }
+  const auto hc = compacted.bondBreakHistory(), hk = kept.bondBreakHistory();
+  std::printf("breaks: %zu of %d bonds, %d compactions\n", hc.size(), compacted.bondCount(), compactions);
+  ASSERT_GT(hc.size(), 2u * kBondBlockSize) << "the case breaks enough bonds to drop blocks";
+  for (size_t e = 0; e < hc.size(); ++e) {
+    EXPECT_EQ(hc[e].bondIndex, hk[e].bondIndex) << e;
+    EXPECT_EQ(hc[e].time, hk[e].time) << e;
+    EXPECT_EQ(hc[e].mode, hk[e].mode) << e;
+  }
+  // The layout: full blocks of intact bonds in bond order (but for fewer than a group of
+  // broken ones not yet taken out), each bond's slot naming its lane, the broken ones' gone.
+  const BondTable& bt = compacted.stateUnchecked().bonds;
+  EXPECT_GT(compactions, 1);
+  EXPECT_LT(bt.inactiveLanes, 8);
+  const int intact = compacted.intactBondCount();
+  EXPECT_EQ(static_cast<int>(bt.blocks.size()), (intact + bt.inactiveLanes + kBondBlockSize - 1) / kBondBlockSize);
+  EXPECT_LT(bt.blocks.size(), blocksAtStart);
+  EXPECT_EQ(kept.stateUnchecked().bonds.blocks.size(), blocksAtStart);
+  int previousBond = -1, slot = 0, intactSeen = 0;
+  for (const BondBlock& blk : bt.blocks) {
+    if (&blk != &bt.blocks.back()) {
+      EXPECT_EQ(blk.laneCount, kBondBlockSize);
+    }
+    int timoshenko = 0, parallel = 0, general = 0;
+    for (int c = 0; c < blk.laneCount; ++c, ++slot) {
+      const int k = blk.bond[c];
+      EXPECT_GT(k, previousBond) << "bond order";
+      previousBond = k;
+      EXPECT_EQ(bt.slotOfBond[static_cast<size_t>(k)], slot);
+      EXPECT_EQ(blk.particleA[c], bt.particleA[static_cast<size_t>(k)]);
+      EXPECT_EQ(blk.particleB[c], bt.particleB[static_cast<size_t>(k)]);
+      EXPECT_EQ(blk.field[kRestLength][c], bt.restLength[static_cast<size_t>(k)]);
+      const bool intactBond = bt.state[static_cast<size_t>(k)] == BondState::Intact;
+      EXPECT_EQ(intactBond, blk.lane[c] != BondLane::Inactive);
+      intactSeen += intactBond ? 1 : 0;
+      timoshenko += blk.lane[c] == BondLane::TimoshenkoLanes ? 1 : 0;
+      parallel += blk.lane[c] == BondLane::ParallelLanes ? 1 : 0;
+      general += blk.lane[c] == BondLane::TimoshenkoGeneral || blk.lane[c] == BondLane::ParallelGeneral ? 1 : 0;
+    }
+    EXPECT_EQ(blk.timoshenkoLaneCount, timoshenko);
+    EXPECT_EQ(blk.parallelLaneCount, parallel);
+    EXPECT_EQ(blk.generalCount, general);
+  }
+  EXPECT_EQ(intactSeen, intact);
+  int gone = 0;
+  for (const int lane : bt.slotOfBond) gone += lane < 0 ? 1 : 0;
+  EXPECT_EQ(gone + slot, compacted.bondCount());
 }
 
 TEST(BondKernels, ParallelBondNormalThatTurnedFarIsHandedOver) {

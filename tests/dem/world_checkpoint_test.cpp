@@ -210,6 +210,26 @@ TEST(WorldCheckpoint, ParallelBondHistoryTravelsWithTheCheckpoint) {
   expectResumedRunIdentical(def, total, restorePoints, 1);
 }
 
+TEST(WorldCheckpoint, CompactedBondLanesTravelWithTheCheckpoint) {
+  // compactBondLanes takes broken bonds' lanes out of the blocks: a restore must carry the
+  // shrunk blocks, the bonds' lanes and the broken lanes not yet taken out, and go on to the
+  // same bits (the crushed internode: the lanes are compacted before the first restore point,
+  // and broken lanes wait at the second).
+  const WorldDef def = crushedInternodeDef();
+  const int total = 200;
+  const std::vector<int> restorePoints = {100, 150};
+  auto probe = makeWorld(def, 1);
+  const size_t blocksAtStart = probe->stateUnchecked().bonds.blocks.size();
+  advance(*probe, def, restorePoints[0]);
+  int gone = 0;
+  for (const int lane : probe->stateUnchecked().bonds.slotOfBond) gone += lane < 0 ? 1 : 0;
+  EXPECT_GT(gone, 0) << "compacted before the first restore";
+  EXPECT_LT(probe->stateUnchecked().bonds.blocks.size(), blocksAtStart);
+  advance(*probe, def, restorePoints[1] - restorePoints[0]);
+  EXPECT_GT(probe->stateUnchecked().bonds.inactiveLanes, 0) << "broken lanes waiting at the second";
+  expectResumedRunIdentical(def, total, restorePoints, 1);
+}
+
 TEST(WorldCheckpoint, SettlingSpheresResumedAreBitIdentical) {
   WorldDef def = test::singleMaterialDef(2650.0, 1e7, 0.25, 0.5, 0.5, 0.02);
   const int wall = test::addRigidWallMaterial(def, 0.5, 0.5, 0.02);
