@@ -15,7 +15,8 @@ namespace dem {
 // Bonds without local damping: the same formulation as the general kernels, written for
 // p_A = x_A, p_B = x_B lane by lane over the SoA rows of a block, so that the compiler runs four
 // or eight bonds at once; the bonds of clumps (attachment points off the centres of mass) have
-// their chord and rates moved to the attachment points first (moveToAttachmentPoints). Per lane they read the end particles' data gathered into a
+// their chord and rates moved to the attachment points in the same loop (attachmentArms). Per
+// lane they read the end particles' data gathered into a
 // BondGather, and write the lane's loads (and history) only where they keep the lane. They hand
 // a lane to generalBond (which recomputes it from the unchanged inputs) where their short
 // forms of a rotation are not exact to round-off (a turn of more than 0.01 rad in a step, a
@@ -63,62 +64,50 @@ struct BondGather {
   double wAx[kBondBlockSize], wAy[kBondBlockSize], wAz[kBondBlockSize];  ///< w_A (unit: rad/s)
   double wBx[kBondBlockSize], wBy[kBondBlockSize], wBz[kBondBlockSize];  ///< w_B
   double qA[4][kBondBlockSize], qB[4][kBondBlockSize];                  ///< orientations as w, x, y, z
-  /// Attachment points relative to the centres of mass, world frame (unit: m); filled only in a
-  /// block with offsets (moveToAttachmentPoints), where dx .. dvz are then those of the points.
-  double rAx[kBondBlockSize], rAy[kBondBlockSize], rAz[kBondBlockSize];
-  double rBx[kBondBlockSize], rBy[kBondBlockSize], rBz[kBondBlockSize];
   double keep[kBondBlockSize];     ///< 1: the lane is of the kernel's kind (in); kept by it (out)
   /// dashpot dissipation of the lane in the step (unit: J); written only where a bond type is damped
   double dampingPower[kBondBlockSize];
 };
 
-/// Bonds of clumps (ends attached off the centres of mass): the attachment points' offsets in
-/// the world frame, r = q a q*, and the gathered chord and relative velocity turned into those
-/// of the two points, d = (x_B - x_A) + (r_B - r_A) and (with Spins) (v_B - v_A) + w_B x r_B -
-/// w_A x r_A, which is what the general kernels compute from p = x + r (to round-off). The lane
-/// kernels below then run as for centred ends; addAttachmentTorques adds the arms' torques. A
-/// centred lane of the block has a = 0 and keeps its data.
-template <bool Spins>
-AGRIDEM_ALWAYS_INLINE void moveToAttachmentPoints(const BondBlock& blk, BondGather& g) {
-  const auto& f = blk.field;
-  for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)  // groups of lanes (kLaneGroup), one body:
-  for (int c = c0; c < c0 + kLaneGroup; ++c) {
+/// Bonds of clumps (ends attached off the centres of mass), inside the kernels' loops where
+/// the block has such a lane (Offsets): the attachment points' offsets in the world frame,
+/// r = q a q*, and the gathered chord and relative velocity turned into those of the two
+/// points, d = (x_B - x_A) + (r_B - r_A) and (v_B - v_A) + w_B x r_B - w_A x r_A, which is what
+/// the general kernels compute from p = x + r (to round-off). The kernels then run as for
+/// centred ends and give the torques about the attachment points; about the centres of mass
+/// they are T_B + r_B x F and T_A - r_A x F (F the total force on B, dashpots included: the
+/// elastic force acts at p_B or the contact point, the dashpot force at the chord's mid-point,
+/// and the kernels' torques already hold those points' arms from the attachment points). A
+/// centred lane of the block has a = 0 and keeps its data. (Once passes of their own over the
+/// block's rows: the chord, the rates and the loads went through memory and back.)
+struct AttachmentArms {
+  V3 rA{0.0, 0.0, 0.0}, rB{0.0, 0.0, 0.0};
+};
+template <bool Offsets>
+AGRIDEM_ALWAYS_INLINE AttachmentArms attachmentArms(const BondBlock& blk, const BondGather& g, int c) {
+  AttachmentArms arms;
+  if constexpr (Offsets) {
+    const auto& f = blk.field;
     const Q4 qa{g.qA[0][c], g.qA[1][c], g.qA[2][c], g.qA[3][c]}, qb{g.qB[0][c], g.qB[1][c], g.qB[2][c], g.qB[3][c]};
-    const V3 rA = rotate(qa, row3(f, kAttachAX, c)), rB = rotate(qb, row3(f, kAttachBX, c));
-    g.rAx[c] = rA.x;
-    g.rAy[c] = rA.y;
-    g.rAz[c] = rA.z;
-    g.rBx[c] = rB.x;
-    g.rBy[c] = rB.y;
-    g.rBz[c] = rB.z;
-    const V3 arm = rB - rA;
-    g.dx[c] += arm.x;
-    g.dy[c] += arm.y;
-    g.dz[c] += arm.z;
-    if constexpr (Spins) {
-      const V3 wA{g.wAx[c], g.wAy[c], g.wAz[c]}, wB{g.wBx[c], g.wBy[c], g.wBz[c]};
-      const V3 spin = cross(wB, rB) - cross(wA, rA);
-      g.dvx[c] += spin.x;
-      g.dvy[c] += spin.y;
-      g.dvz[c] += spin.z;
-    }
+    arms.rA = rotate(qa, row3(f, kAttachAX, c));
+    arms.rB = rotate(qb, row3(f, kAttachBX, c));
   }
+  return arms;
 }
-
-/// The torques of the arms of a block with offsets, after the lane kernels: the kernels give
-/// the torques about the attachment points; about the centres of mass they are
-/// T_B + r_B x F and T_A - r_A x F (F the total force on B, dashpots included: the elastic force
-/// acts at p_B or the contact point, the dashpot force at the chord's mid-point, and the
-/// kernels' torques already hold those points' arms from the attachment points).
-AGRIDEM_ALWAYS_INLINE void addAttachmentTorques(BondBlock& blk, const BondGather& g) {
-  auto& f = blk.field;
-  for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)
-  for (int c = c0; c < c0 + kLaneGroup; ++c) {
-    const V3 force = row3(f, kForceOnBX, c);
-    const V3 rA{g.rAx[c], g.rAy[c], g.rAz[c]}, rB{g.rBx[c], g.rBy[c], g.rBz[c]};
-    setRow3(f, kTorqueOnAX, c, row3(f, kTorqueOnAX, c) - cross(rA, force));
-    setRow3(f, kTorqueOnBX, c, row3(f, kTorqueOnBX, c) + cross(rB, force));
-  }
+/// The chord moved to the attachment points.
+template <bool Offsets>
+AGRIDEM_ALWAYS_INLINE V3 attachedChord(const BondGather& g, const AttachmentArms& arms, int c) {
+  const V3 d{g.dx[c], g.dy[c], g.dz[c]};
+  if constexpr (Offsets) return d + (arms.rB - arms.rA);
+  else return d;
+}
+/// The relative velocity of the attachment points, from the spins wA and wB.
+template <bool Offsets>
+AGRIDEM_ALWAYS_INLINE V3 attachedVelocity(const BondGather& g, const AttachmentArms& arms, const V3& wA, const V3& wB,
+                                          int c) {
+  const V3 dv{g.dvx[c], g.dvy[c], g.dvz[c]};
+  if constexpr (Offsets) return dv + (cross(wB, arms.rB) - cross(wA, arms.rA));
+  else return dv;
 }
 
 /// Parallel bond of two centred ends (parallelBondKernel with p = x, c = x_A + f d). The
@@ -131,7 +120,7 @@ AGRIDEM_ALWAYS_INLINE void addAttachmentTorques(BondBlock& blk, const BondGather
 /// 3e-21). The kernel runs on a hot stage: without bond damping (Damped false) the dashpot
 /// terms are left out, the increments' stiffnesses are taken times dt from the block, and the
 /// torque on B is the sum's complement.
-template <int Current, bool Damped>
+template <int Current, bool Damped, bool Offsets>
 AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double dt) {
   // The history copy read (Current) and written (Next), known at compile time: the vectoriser
   // then sees that the rows written are not the rows read.
@@ -140,7 +129,8 @@ AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double d
   const double halfDt = 0.5 * dt;
   for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)  // groups of lanes (kLaneGroup), one body:
   for (int c = c0; c < c0 + kLaneGroup; ++c) {
-    const V3 d{g.dx[c], g.dy[c], g.dz[c]};
+    const AttachmentArms arms = attachmentArms<Offsets>(blk, g, c);
+    const V3 d = attachedChord<Offsets>(g, arms, c);
     const V3 wA{g.wAx[c], g.wAy[c], g.wAz[c]}, wB{g.wBx[c], g.wBy[c], g.wBz[c]};
     const double l = std::sqrt(dot(d, d));
     const V3 n = (1.0 / l) * d;
@@ -163,7 +153,7 @@ AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double d
     // v_B + w_B x (c - x_B) - v_A - w_A x (c - x_A), with c - x_A = f d, c - x_B = (f - 1) d,
     // so the spin term is ((f - 1) w_B - f w_A) x d = (f (w_B - w_A) - w_B) x d.
     const V3 wRel = wB - wA;
-    const V3 vRel = V3{g.dvx[c], g.dvy[c], g.dvz[c]} + cross(fraction * wRel - wB, d);
+    const V3 vRel = attachedVelocity<Offsets>(g, arms, wA, wB, c) + cross(fraction * wRel - wB, d);
     const double axialRate = dot(vRel, n);
     const V3 vShear = vRel - axialRate * n;
     const double wTwist = dot(wRel, n);
@@ -199,8 +189,12 @@ AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double d
     }
     // Their sum is -d x F (no multiplies for the second).
     const V3 dCrossF = cross(d, totalForce);
-    const V3 torqueOnA = -(fraction * dCrossF) - totalMoment;
-    const V3 torqueOnB = -dCrossF - torqueOnA;
+    V3 torqueOnA = -(fraction * dCrossF) - totalMoment;
+    V3 torqueOnB = -dCrossF - torqueOnA;
+    if constexpr (Offsets) {  // about the centres of mass
+      torqueOnA = torqueOnA - cross(arms.rA, totalForce);
+      torqueOnB = torqueOnB + cross(arms.rB, totalForce);
+    }
     // Written in every lane (a conditional store would keep a branch in the loop body, which
     // must stay straight to vectorise): the history into the copy that the step writes, the
     // loads over what a lane of another kind had (generalBond rewrites the lanes dropped). &
@@ -232,12 +226,13 @@ AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double d
 /// h, a and E: each is kept as a multiple of the unit quaternion, which every step below
 /// allows (a rotation vector depends on v/w only, a sandwich q v q* is |q|^2 R v), so that the
 /// loop has one square root (the length) and three divisions on its dependency chain.
-template <bool Damped>
+template <bool Damped, bool Offsets>
 AGRIDEM_ALWAYS_INLINE void timoshenkoLanes(BondBlock& blk, BondGather& g, double dt) {
   auto& f = blk.field;
   for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)  // groups of lanes (kLaneGroup), one body:
   for (int c = c0; c < c0 + kLaneGroup; ++c) {
-    const V3 d{g.dx[c], g.dy[c], g.dz[c]};
+    const AttachmentArms arms = attachmentArms<Offsets>(blk, g, c);
+    const V3 d = attachedChord<Offsets>(g, arms, c);
     const double l = std::sqrt(dot(d, d)), invL = 1.0 / l;  // 1/l: off the chain to the arc
     const V3 e1 = invL * d;
     const Q4 frameA = Q4{g.qA[0][c], g.qA[1][c], g.qA[2][c], g.qA[3][c]} *
@@ -305,8 +300,8 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoLanes(BondBlock& blk, BondGather& g, double
     double power = 0.0;
     if constexpr (Damped) {
       // Dashpots at the chord mid-point on rates that vanish under rigid motion.
-      const V3 dv{g.dvx[c], g.dvy[c], g.dvz[c]};
       const V3 wA{g.wAx[c], g.wAy[c], g.wAz[c]}, wB{g.wBx[c], g.wBy[c], g.wBz[c]};
+      const V3 dv = attachedVelocity<Offsets>(g, arms, wA, wB, c);
       const V3 rate = dv - cross(0.5 * (wA + wB), d);
       const double axialRate = dot(dv, e1);
       const V3 shearRate = rate - dot(rate, e1) * e1;
@@ -325,6 +320,10 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoLanes(BondBlock& blk, BondGather& g, double
       totalForce = force + dampForce;
       torqueOnB = momentOnB - halfDCrossF + dampMoment;
       torqueOnA = momentOnA - halfDCrossF - dampMoment;
+    }
+    if constexpr (Offsets) {  // about the centres of mass
+      torqueOnA = torqueOnA - cross(arms.rA, totalForce);
+      torqueOnB = torqueOnB + cross(arms.rB, totalForce);
     }
     // Written in every lane, as in parallelLanes.
     const bool keep = (g.keep[c] != 0.0) & (worst < 1.0) & (chord.x > 0.0) & (toA.w > 0.0) & (toB.w > 0.0) &

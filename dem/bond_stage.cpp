@@ -269,10 +269,6 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
       g.qB[k][c] = g.qB[k][count - 1];
     }
   }
-  if (offsets) {
-    if (spins) moveToAttachmentPoints<true>(blk, g);
-    else moveToAttachmentPoints<false>(blk, g);
-  }
   const double dt = s.dt;
   // The kernels write every lane of their rows. Saved first: in a block of both laws, the
   // loads that the Timoshenko kernel overwrites in the lanes that the parallel one kept.
@@ -286,12 +282,17 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
   }
   if (parallel) {
     for (int c = 0; c < g.laneCount; ++c) g.keep[c] = blk.lane[c] == BondLane::ParallelLanes ? 1.0 : 0.0;
-    if (anyDamped) {
-      if (bt.historyOffset == 0) parallelLanes<0, true>(blk, g, dt);
-      else parallelLanes<kHistoryRows, true>(blk, g, dt);
-    } else {
-      if (bt.historyOffset == 0) parallelLanes<0, false>(blk, g, dt);
-      else parallelLanes<kHistoryRows, false>(blk, g, dt);
+    // The history copy, the dashpots and the clumps' arms as template arguments (bond_lanes.h).
+    const int variant = (bt.historyOffset == 0 ? 0 : 4) + (anyDamped ? 2 : 0) + (offsets ? 1 : 0);
+    switch (variant) {
+      case 0: parallelLanes<0, false, false>(blk, g, dt); break;
+      case 1: parallelLanes<0, false, true>(blk, g, dt); break;
+      case 2: parallelLanes<0, true, false>(blk, g, dt); break;
+      case 3: parallelLanes<0, true, true>(blk, g, dt); break;
+      case 4: parallelLanes<kHistoryRows, false, false>(blk, g, dt); break;
+      case 5: parallelLanes<kHistoryRows, false, true>(blk, g, dt); break;
+      case 6: parallelLanes<kHistoryRows, true, false>(blk, g, dt); break;
+      default: parallelLanes<kHistoryRows, true, true>(blk, g, dt); break;
     }
   }
   if (timoshenko) {
@@ -306,8 +307,13 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
         for (int c = 0; c < count; ++c) savedLoads[r][c] = f[kForceOnBX + r][c];
     }
     for (int c = 0; c < g.laneCount; ++c) g.keep[c] = blk.lane[c] == BondLane::TimoshenkoLanes ? 1.0 : 0.0;
-    if (anyDamped) timoshenkoLanes<true>(blk, g, dt);
-    else timoshenkoLanes<false>(blk, g, dt);
+    if (anyDamped) {
+      if (offsets) timoshenkoLanes<true, true>(blk, g, dt);
+      else timoshenkoLanes<true, false>(blk, g, dt);
+    } else {
+      if (offsets) timoshenkoLanes<false, true>(blk, g, dt);
+      else timoshenkoLanes<false, false>(blk, g, dt);
+    }
     if (parallel) {
       // The Timoshenko kernel wrote the loads of every lane: the parallel ones kept get theirs back.
       for (int c = 0; c < count; ++c) {
@@ -318,7 +324,6 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
       }
     }
   }
-  if (offsets) addAttachmentTorques(blk, g);
   // The lanes kept and their dissipation, for scatterBondBlock.
   for (int c = 0; c < count; ++c) {
     blk.keep[c] = g.keep[c];
