@@ -27,7 +27,9 @@ EnergyLedger computeEnergyLedger(const dem::World& world, const machine::Machine
   l.lostBondBreakage = e.lostBondBreakage;
   l.carriedOutOfDomain = e.carriedOutOfDomain;
   l.workByWalls = e.workByWalls;
-  l.contactLawEnergy = e.contactNormalElastic + e.contactElasticWork;
+  // Both laws: each's strain + its forces' work on the particles (+ for the tangential law the
+  // friction its springs' slip dissipated); constant for laws that make no energy.
+  l.contactLawEnergy = e.contactNormalElastic + e.contactTangentialElastic + e.contactElasticWork + e.dissipatedFriction;
 
   // Bodies: energies and drive work from the machine, the work on the particles from the wall.
   const int bodyCount = machine.bodyCount();

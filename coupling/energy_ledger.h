@@ -53,17 +53,19 @@ struct EnergyLedger {
   double dissipatedTangentialDamping = 0.0;///< contact tangential dashpots, accumulated (>= 0)
   double dissipatedFriction = 0.0;         ///< Coulomb sliding, accumulated (>= 0)
   double dissipatedRollingFriction = 0.0;  ///< rolling-friction torques, accumulated
-  double dissipatedBondDamping = 0.0;      ///< bond dashpots, accumulated
-  double lostBondBreakage = 0.0;           ///< strain energy of bonds when they broke, accumulated
+  double dissipatedBondDamping = 0.0;      ///< bond dashpots (the trapezoid of their loads), accumulated
+  /// strain energy of bonds where they last held, less their loads' work over the half step to
+  /// the break (docs/energy.md), accumulated
+  double lostBondBreakage = 0.0;
   /// Energy of the particles taken out of the domain (kinetic + potential + their bonds'
   /// strain when they left), accumulated: it left the system, like heat, but is not heat.
   double carriedOutOfDomain = 0.0;
   double workByWalls = 0.0;                ///< work of all walls on the particles (dem), accumulated
   double workByUnboundWalls = 0.0;         ///< part of workByWalls done by walls bound to no body
-  /// Contact normal strain + the work of the Hertz forces on the particles
-  /// (dem contactElasticWork): its change since the reference is the energy the contact laws
-  /// made beyond the work of their forces (> 0: made), an input like a drive's work
-  /// (docs/energy.md, "Energy made by the contact laws").
+  /// Contact normal and tangential strain + the work of the Hertz forces and the Mindlin
+  /// springs on the particles (dem contactElasticWork) + the friction: its change since the
+  /// reference is the energy the contact laws made beyond the work of their forces (> 0:
+  /// made), an input like a drive's work (docs/energy.md, "Energy made by the contact laws").
   double contactLawEnergy = 0.0;
   // ---- machine bodies, indexed by machine::BodyIndex ----
   std::vector<BodyEnergy> bodies;          ///< one per machine body, indexed by machine::BodyIndex

@@ -25,6 +25,9 @@ struct BondKernelOut {
   Vec3 dampingPoint = Vec3::Zero();
   Vec3 shearRate = Vec3::Zero();  ///< objective transverse rate at dampingPoint (unit: m/s)
   double axialRate = 0.0;         ///< (unit: m/s)
+  /// B's material point relative to A's at dampingPoint (unit: m/s): times dt, the displacement
+  /// the dashpot force's books take (docs/energy.md)
+  Vec3 dampingPointRate = Vec3::Zero();
 };
 
 /// Timoshenko beam, total co-rotated formulation (header of dem/bonds.h).
@@ -75,6 +78,7 @@ void timoshenkoKernel(const WorldState& s, int k, const Vec3& pA, const Vec3& pB
   const Vec3 rate = (vB - vA) - meanSpin.cross(d);
   out.axialRate = (vB - vA).dot(e1);
   out.shearRate = rate - rate.dot(e1) * e1;
+  out.dampingPointRate = rate;
 }
 
 /// Parallel bond, incremental (Potyondy & Cundall 2004), history re-projected each step. The
@@ -136,6 +140,7 @@ void parallelBondKernel(WorldState& s, int k, BondBlock& blk, int lane, const Ve
   out.dampingPoint = c;
   out.axialRate = vRel.dot(n);
   out.shearRate = vShear;
+  out.dampingPointRate = vRel;
 }
 
 /// Breaks bond k (lane `lane` of `blk`) with its loads `out`: event, state, lane, the contact
@@ -162,7 +167,17 @@ void breakBond(WorldState& s, int k, BondBlock& blk, int lane, const BondKernelO
     --blk.generalCount;
   blk.lane[lane] = BondLane::Inactive;
   --bt.intactCount;
-  totals.breakage += out.energy;
+  // The books: the bond's strain energy leaves the stored terms at the step it last held,
+  // U(t), while its loads of then kept working over the step to the break, which the
+  // integrator applies as their half of the trapezoid, 1/2 W(t) (W: their work over the step's
+  // displacement and turns). The break takes U(t) - 1/2 W(t) out of the books; taken here to
+  // second order from the loads of now, U(t+dt) + 1/2 W(t+dt) (U(t) - U(t+dt) is the
+  // trapezoid of the two works; the event keeps U(t+dt)). Docs/energy.md.
+  const Vec3 vPointA = s.velocity[a] + s.angularVelocity[a].cross(out.pointA - s.position[a]);
+  const Vec3 vPointB = s.velocity[b] + s.angularVelocity[b].cross(out.pointB - s.position[b]);
+  const double loadsWork = (out.forceOnB.dot(vPointB - vPointA) + out.momentOnA.dot(s.angularVelocity[a]) +
+                            out.momentOnB.dot(s.angularVelocity[b])) * s.dt;
+  totals.breakage += out.energy + 0.5 * loadsWork;
   // From now on the two particles meet through the contact law: their sphere pairs leave the
   // exclusions and join the neighbour list (which leaves bonded pairs out), without a rebuild
   // (dem/neighbor_grid.cpp, insertUnbondedPair).
@@ -191,6 +206,15 @@ void generalBond(WorldState& s, int k, BondBlock& blk, int lane, BondTotals& tot
   BondKernelOut out;
   if (t.law == BondLaw::ParallelBond) parallelBondKernel(s, k, blk, lane, pA, pB, out);
   else timoshenkoKernel(s, k, pA, pB, out);
+  // The books of the dashpots: the trapezoid of their loads over the step's displacement
+  // dt v_rel at the damping point and turn dt w_rel (docs/energy.md); the last step's loads
+  // from the history copy read, this step's into the one written.
+  auto& f = blk.field;
+  const int current = bt.historyOffset, next = kHistoryRows - bt.historyOffset;
+  const Vec3 wRelBooks = s.angularVelocity[b] - s.angularVelocity[a];
+  const auto historyVec = [&](int row) { return Vec3(f[row][lane], f[row + 1][lane], f[row + 2][lane]); };
+  const double lastDashpotWork = historyVec(kDampingForceX + current).dot(out.dampingPointRate) * dt +
+                                 historyVec(kDampingMomentX + current).dot(wRelBooks) * dt;
 
   // Break test on the elastic loads (model.md §5), largest end values:
   // tension N/A + |M_b| r_b/I, compression -N/A + |M_b| r_b/I, shear |V|/A + |T| r_b/J,
@@ -201,6 +225,9 @@ void generalBond(WorldState& s, int k, BondBlock& blk, int lane, BondTotals& tot
   const double ratioS = out.shear * sc[4] + out.torsion * sc[5];
   const double worst = std::max({ratioT, ratioC, ratioS});
   if (worst >= 1.0) {
+    // The last step's dashpot loads acted over this step too (their half of the trapezoid;
+    // this step's loads are 0).
+    totals.damping -= 0.5 * lastDashpotWork;
     breakBond(s, k, blk, lane, out, worst, ratioT, ratioC, pA, pB, totals);
     return;
   }
@@ -216,8 +243,6 @@ void generalBond(WorldState& s, int k, BondBlock& blk, int lane, BondTotals& tot
       const auto [cn, cs, ct, cb] = bt.dashpot[k];
       dampForceOnB = -cn * out.axialRate * out.axis - cs * out.shearRate;
       dampMomentOnB = -ct * wTwist * out.axis - cb * wBend;
-      totals.damping += (cn * out.axialRate * out.axialRate + cs * out.shearRate.squaredNorm() +
-                         ct * wTwist * wTwist + cb * wBend.squaredNorm()) * dt;
     } else {
       // Local damping: alpha |elastic load| against the rate of each degree of freedom.
       const double alpha = t.dampingCoefficient;
@@ -226,9 +251,14 @@ void generalBond(WorldState& s, int k, BondBlock& blk, int lane, BondTotals& tot
       const double sgnTwist = wTwist > 0.0 ? 1.0 : (wTwist < 0.0 ? -1.0 : 0.0);
       dampForceOnB = -alpha * std::abs(out.axial) * sgnAxial * out.axis - alpha * out.shear * direction(out.shearRate);
       dampMomentOnB = -alpha * out.torsion * sgnTwist * out.axis - alpha * out.bending * direction(wBend);
-      totals.damping += alpha * (std::abs(out.axial * out.axialRate) + out.shear * out.shearRate.norm() +
-                                 out.torsion * std::abs(wTwist) + out.bending * wBend.norm()) * dt;
     }
+    const double dashpotWork =
+        dampForceOnB.dot(out.dampingPointRate) * dt + dampMomentOnB.dot(wRelBooks) * dt;
+    totals.damping -= 0.5 * (lastDashpotWork + dashpotWork);
+  }
+  for (int i = 0; i < 3; ++i) {
+    f[kDampingForceX + next + i][lane] = dampForceOnB[i];
+    f[kDampingMomentX + next + i][lane] = dampMomentOnB[i];
   }
 
   // Gather onto the two particles: torques about each centre of mass.
@@ -237,7 +267,6 @@ void generalBond(WorldState& s, int k, BondBlock& blk, int lane, BondTotals& tot
                          (out.dampingPoint - s.position[b]).cross(dampForceOnB) + dampMomentOnB;
   const Vec3 torqueOnA = (out.pointA - s.position[a]).cross(-out.forceOnB) + out.momentOnA -
                          (out.dampingPoint - s.position[a]).cross(dampForceOnB) - dampMomentOnB;
-  auto& f = blk.field;
   for (int i = 0; i < 3; ++i) {
     f[kForceOnBX + i][lane] = forceOnB[i];
     f[kTorqueOnAX + i][lane] = torqueOnA[i];

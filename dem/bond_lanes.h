@@ -194,8 +194,16 @@ AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double d
                    cb = f[kDashpotAxial + 3][c];
       totalForce = force - (cn * axialRate) * n - cs * vShear;
       totalMoment = moment - (ct * wTwist) * n - cb * wBend;
-      power = (cn * axialRate * axialRate + cs * dot(vShear, vShear) + ct * wTwist * wTwist +
-               cb * dot(wBend, wBend)) * dt;
+      // The books: the trapezoid of the dashpot loads over the step's displacement dt vRel and
+      // turn dt wRel (docs/energy.md), this step's half from the power, the last step's from
+      // its loads. The dashpot loads are kept as the totals less the elastic loads, so that no
+      // product of the forces gains a use (which could change how they are fused and rounded).
+      const V3 lastForce = row3(f, kDampingForceX + Current, c), lastMoment = row3(f, kDampingMomentX + Current, c);
+      const double dashpotPower = cn * axialRate * axialRate + cs * dot(vShear, vShear) + ct * wTwist * wTwist +
+                                  cb * dot(wBend, wBend);
+      power = 0.5 * (dashpotPower - dot(lastForce, vRel) - dot(lastMoment, wRel)) * dt;
+      setRow3(f, kDampingForceX + Next, c, totalForce - force);
+      setRow3(f, kDampingMomentX + Next, c, totalMoment - moment);
     }
     // Their sum is -d x F (no multiplies for the second).
     const V3 dCrossF = cross(d, totalForce);
@@ -232,8 +240,9 @@ AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double d
 /// h, a and E: each is kept as a multiple of the unit quaternion, which every step below
 /// allows (a rotation vector depends on v/w only, a sandwich q v q* is |q|^2 R v), so that the
 /// loop has one square root (the length) and three divisions on its dependency chain.
-template <bool Damped>
+template <int Current, bool Damped>
 AGRIDEM_ALWAYS_INLINE void timoshenkoLanes(BondBlock& blk, BondGather& g, double dt) {
+  constexpr int Next = kHistoryRows - Current;  // the dashpot loads' copies, as in parallelLanes
   auto& f = blk.field;
   for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)  // groups of lanes (kLaneGroup), one body:
   for (int c = c0; c < c0 + kLaneGroup; ++c) {
@@ -317,8 +326,14 @@ AGRIDEM_ALWAYS_INLINE void timoshenkoLanes(BondBlock& blk, BondGather& g, double
                    cb = f[kDashpotAxial + 3][c];
       const V3 dampForce = -(cn * axialRate) * e1 - cs * shearRate;
       const V3 dampMoment = -(ct * wTwist) * e1 - cb * wBend;
-      power = (cn * axialRate * axialRate + cs * dot(shearRate, shearRate) + ct * wTwist * wTwist +
-               cb * dot(wBend, wBend)) * dt;
+      // The books: the trapezoid of the dashpot loads, as in parallelLanes (the displacement of
+      // the mid-point dt rate, the turn dt wRel).
+      const V3 lastForce = row3(f, kDampingForceX + Current, c), lastMoment = row3(f, kDampingMomentX + Current, c);
+      const double dashpotPower = cn * axialRate * axialRate + cs * dot(shearRate, shearRate) + ct * wTwist * wTwist +
+                                  cb * dot(wBend, wBend);
+      power = 0.5 * (dashpotPower - dot(lastForce, rate) - dot(lastMoment, wRel)) * dt;
+      setRow3(f, kDampingForceX + Next, c, dampForce);
+      setRow3(f, kDampingMomentX + Next, c, dampMoment);
       // Torques of the dashpot force at the mid-point: (mid - x_B) x F_d = -d/2 x F_d, and
       // -(mid - x_A) x F_d = -d/2 x F_d.
       const V3 halfDCrossF = cross(0.5 * d, dampForce);

@@ -296,6 +296,11 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
   }
   if (timoshenko) {
     double savedLoads[kLoadRows][kBondBlockSize];
+    // The dashpot loads that the parallel kernel wrote into the history copy of the step,
+    // which the Timoshenko kernel overwrites too where damped (for the books only).
+    constexpr int kDampingRows = 6;
+    const int dampingRow = kDampingForceX + (kHistoryRows - bt.historyOffset);
+    double savedDamping[kDampingRows][kBondBlockSize];
     double parallelKept[kBondBlockSize], parallelPower[kBondBlockSize];
     if (parallel) {
       for (int c = 0; c < count; ++c) {
@@ -304,10 +309,17 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
       }
       for (int r = 0; r < kLoadRows; ++r)
         for (int c = 0; c < count; ++c) savedLoads[r][c] = f[kForceOnBX + r][c];
+      if (anyDamped)
+        for (int r = 0; r < kDampingRows; ++r)
+          for (int c = 0; c < count; ++c) savedDamping[r][c] = f[dampingRow + r][c];
     }
     for (int c = 0; c < g.laneCount; ++c) g.keep[c] = blk.lane[c] == BondLane::TimoshenkoLanes ? 1.0 : 0.0;
-    if (anyDamped) timoshenkoLanes<true>(blk, g, dt);
-    else timoshenkoLanes<false>(blk, g, dt);
+    if (anyDamped) {
+      if (bt.historyOffset == 0) timoshenkoLanes<0, true>(blk, g, dt);
+      else timoshenkoLanes<kHistoryRows, true>(blk, g, dt);
+    } else {
+      timoshenkoLanes<0, false>(blk, g, dt);  // no history read or written
+    }
     if (parallel) {
       // The Timoshenko kernel wrote the loads of every lane: the parallel ones kept get theirs back.
       for (int c = 0; c < count; ++c) {
@@ -315,6 +327,8 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
         g.keep[c] = 1.0;
         g.dampingPower[c] = parallelPower[c];
         for (int r = 0; r < kLoadRows; ++r) f[kForceOnBX + r][c] = savedLoads[r][c];
+        if (anyDamped)
+          for (int r = 0; r < kDampingRows; ++r) f[dampingRow + r][c] = savedDamping[r][c];
       }
     }
   }

@@ -63,12 +63,17 @@ enum BondField : int {
   /// fixed at creation) (unit: N s/m, N m s)
   kShearStepStiffness, kTwistStepStiffness, kBendStepStiffness,
   // ParallelBond history (unused by TimoshenkoBeam), world frame, in two copies: the current
-  // one at these rows + BondTable::historyOffset; the step writes the other one.
+  // one at these rows + BondTable::historyOffset; the step writes the other one. The dashpot
+  // rows at its end serve both laws.
   kNormalX,                          ///< unit normal A -> B of the last step, 3 rows
   kShearForceX = kNormalX + 3,       ///< elastic shear force on B (unit: N, in the bond plane), 3 rows
   kBendingMomentX = kShearForceX + 3,  ///< elastic bending moment on B (unit: N m, in the plane), 3 rows
   kTwistMoment = kBendingMomentX + 3,  ///< elastic twisting moment on B along the normal (unit: N m)
-  kHistoryRows = kTwistMoment + 1 - kNormalX,  ///< rows of one copy of the history
+  /// Both laws: the dashpots' force on B (at the damping point, unit: N) and moment on B (unit:
+  /// N m) of the step, world frame, 3 rows each; zero where undamped. The next step's books
+  /// read them: the trapezoid of the dashpot loads (docs/energy.md).
+  kDampingForceX = kTwistMoment + 1, kDampingMomentX = kDampingForceX + 3,
+  kHistoryRows = kDampingMomentX + 3 - kNormalX,  ///< rows of one copy of the history
   // Loads of the last step (BondLoads; forceOnA = -forceOnB), world frame:
   kForceOnBX = kNormalX + 2 * kHistoryRows,  ///< total force on B, damping included (unit: N), 3 rows
   kTorqueOnAX = kForceOnBX + 3,       ///< total torque on A about its centre of mass (unit: N m), 3 rows

@@ -13,8 +13,9 @@
 // contact law itself made or lost, not the integrator's: a contact that appears with a finite
 // overlap (a sphere deep in a blade whose face it reaches past an edge), and Hertz's trapezoid
 // error (second order in dt). The ledger shows it as its own term (docs/energy.md, "Energy made
-// by the contact laws"). The Mindlin spring's own error (its change of stiffness with the
-// overlap, 1/2 |s|^2 dS_t) is left in the residual.
+// by the contact laws"). The Mindlin spring books its work likewise: with its strain and the
+// friction it gives the energy the tangential law made (its change of stiffness with the
+// overlap, 1/2 |s|^2 dS_t), counted there too.
 //
 // The last step's force is taken with this step's lever arms (the torques of the last step
 // came from the last step's arms): a difference of second order a step, of either sign as the
@@ -43,7 +44,7 @@ struct ContactLoadHistory {
 /// The dissipation of one pass over the contacts (unit: J).
 struct ContactDissipation {
   double normalDamping = 0.0, tangentialDamping = 0.0, friction = 0.0, rolling = 0.0;
-  double elasticWork = 0.0;  ///< work of Hertz's forces on the particles
+  double elasticWork = 0.0;  ///< work of Hertz's forces and the Mindlin springs on the particles
 };
 
 /// Books the dashpots and the friction of one contact step into `d` and keeps this step's
@@ -52,9 +53,10 @@ struct ContactDissipation {
 /// (the part of the trial spring the cap took back), 1/2 (S_t s(t) + S_t s(t+dt)) . slip; a
 /// steady slide books mu F_n |v_t| dt, the Coulomb work, and the sum is >= 0 when the spring
 /// points along the slip. The last step's spring is turned into this step's tangent plane first.
-/// Elastic work: Hertz's trapezoid over du. (The Mindlin spring's is not booked: adding it here
-/// changed the rounding of the forces, which the books must not; its own error stays in the
-/// residual, docs/energy.md.)
+/// Elastic work: the trapezoid of Hertz's force and of the Mindlin spring's over du. What the
+/// spring's strain, its work and the friction differ by is energy the tangential law made (its
+/// stiffness changes with the overlap: 1/2 |s|^2 dS_t, energy without work), which the ledger
+/// counts with the normal law's (docs/energy.md, "Energy made by the contact laws").
 AGRIDEM_ALWAYS_INLINE void bookContactStep(const HertzMindlinResult& r, const Vec3& normal, Vec3 displacement,
                                            ContactLoadHistory& h, ContactDissipation& d) {
   // Through memory: no product of the books then merges with one of the forces'
@@ -73,6 +75,9 @@ AGRIDEM_ALWAYS_INLINE void bookContactStep(const HertzMindlinResult& r, const Ve
   }
   d.friction += friction;
   d.elasticWork += 0.5 * (h.normalElastic + normalElastic).dot(displacement);
+  // The Mindlin spring's work the same way, as the integrator applies it (the last step's
+  // spring as it was, not turned).
+  d.elasticWork += 0.5 * (h.tangentialSpring + spring).dot(displacement);
   h.normalElastic = normalElastic;
   h.normalDamping = normalDamping;
   h.tangentialSpring = spring;
@@ -89,6 +94,7 @@ AGRIDEM_ALWAYS_INLINE void bookContactEnd(const ContactLoadHistory& h, const Vec
   d.normalDamping -= 0.5 * h.normalDamping.dot(displacement);
   d.tangentialDamping -= 0.5 * h.tangentialDamping.dot(displacement);
   d.elasticWork += 0.5 * h.normalElastic.dot(displacement);
+  d.elasticWork += 0.5 * h.tangentialSpring.dot(displacement);
   d.rolling -= 0.5 * (h.rollingOnI.dot(turnI) + h.rollingOnJ.dot(turnJ));
 }
 

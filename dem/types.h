@@ -264,7 +264,7 @@ struct EnergyTerms {
   double workByWalls = 0.0;             ///< work done by all walls on the particles
   double bondElastic = 0.0;             ///< strain energy of the intact bonds (stored, now)
   double dissipatedBondDamping = 0.0;   ///< work of the bond dampers
-  double lostBondBreakage = 0.0;        ///< strain energy of bonds at the step they broke
+  double lostBondBreakage = 0.0;        ///< strain energy of bonds at their break, less their last half step's work (docs/energy.md)
   /// Energy of the particles taken out of the domain, at the end of the step that took them:
   /// kinetic (both) + potential -m g.x + strain of their bonds (accumulated; docs/energy.md).
   double carriedOutOfDomain = 0.0;

@@ -21,7 +21,7 @@ namespace {
 
 constexpr char kMagic[8] = {'A', 'G', 'D', 'E', 'M', 'W', 'C', 'K'};
 /// Raised whenever visitState changes (a field added, removed or reordered).
-constexpr uint32_t kFormatVersion = 4;
+constexpr uint32_t kFormatVersion = 5;
 
 /// FNV-1a, 64 bits, of the payload: a corrupted file is refused instead of stepped.
 uint64_t checksum(const uint8_t* data, size_t size) {

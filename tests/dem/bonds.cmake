@@ -1,6 +1,7 @@
 # Bond laws, breakage and the internode builder (dem/bond_*.cpp, dem/specimen.cpp).
 list(APPEND AGRIDEM_DEM_TEST_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/bonds_test.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/bond_energy_books_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/specimen_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/specimen_tissue_test.cpp
   ${CMAKE_CURRENT_LIST_DIR}/specimen_bending_test.cpp
