@@ -7,7 +7,7 @@
 //    itself made (its trapezoid error), which falls as dt^2.
 //  * Oblique sliding impact (mu = 0.3): the booked friction is >= 0 at every step and the same
 //    to 1e-3 at three steps (before the trapezoid books it could be negative: docs/energy.md).
-//    The residual keeps the Mindlin spring's own error.
+//    The Mindlin spring's own error shows as energy the contact law made, not in the residual.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -113,10 +113,13 @@ TEST(CouplingEnergyBooks, ObliqueSlidingImpactBooksFrictionThatIsPositiveAndConv
                 b.lowestFriction, b.lawEnergy, b.residual, b.relativeResidual);
     EXPECT_GE(b.lowestFriction, 0.0);
     EXPECT_GT(b.friction, 0.05 * b.kineticLost);
-    // The Mindlin spring's own error (its stiffness changes with the overlap) is left in the
-    // residual (docs/energy.md).
-    // Measured 4.7e-3 at every dt (it does not shrink: the law's, not the integrator's).
-    EXPECT_LT(std::abs(b.relativeResidual), 6e-3);
+    // The Mindlin spring's own error (its stiffness changes with the overlap) is energy the
+    // tangential law made, counted with the contact laws' (docs/energy.md): 4.7e-3 of the
+    // kinetic energy lost at every dt (the law's, not the integrator's; it was the residual
+    // before its spring's work was booked). What is left in the residual is the integrator's:
+    // measured 4.2e-6, 2.2e-6, 1.1e-6 (the last step's loads with this step's lever arms).
+    EXPECT_NEAR(b.lawEnergy, 4.7e-3 * b.kineticLost, 0.2e-3 * b.kineticLost);
+    EXPECT_LT(std::abs(b.relativeResidual), 1e-5);
     booked[k] = b.friction;
   }
   // Converges: the three agree to 1e-3 (measured: 1e-7, then 7e-4 of the friction).
