@@ -437,9 +437,13 @@ TEST_P(FreePlateTest, SphereStrikesFreePlateMomentumConservedAndWrenchEqualAndOp
   // force (docs/energy.md, "What the books take from the integrator"), exact for the particle;
   // the semi-implicit Euler plate's own first-order error then shows: 4.1e-3 (n = 1 and 3). It
   // matched the end-of-step rule of the last version to 1e-6, an agreement of two first-order
-  // rules (docs/energy.md, "Known errors" 5). The ledger's residual fell from 4.0e-3 to 1.45e-3.
+  // rules (docs/energy.md, "Known errors" 5). The ledger's residual fell from 4.0e-3 to 1.45e-3,
+  // and with the Mindlin spring's made energy counted as the contact law's (not left in the
+  // residual, where it hid part of the plate's error) it is the plate's error alone:
+  // -2.16e-3, of which the DEM's share is measured 2.5e-6 and 3.8e-6 (n = 1, 3).
   EXPECT_NEAR(ledger.bodies[0].kinetic, -ledger.bodies[0].workOnParticles, 5e-3 * ledger.bodies[0].kinetic);
-  EXPECT_LT(std::abs(ledger.relativeResidual), 2e-3);
+  EXPECT_NEAR(ledger.residual, ledger.bodies[0].kinetic + ledger.bodies[0].workOnParticles,
+              1e-5 * ledger.energyExchanged);
 }
 
 INSTANTIATE_TEST_SUITE_P(CouplingSubCycling, FreePlateTest, ::testing::Values(1, 3),
