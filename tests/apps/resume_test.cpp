@@ -203,13 +203,14 @@ TEST_F(Resume, InterruptedByCtrlCAndResumedEndsBitIdentical) {
 
 TEST_F(Resume, KilledWithSigkillAndResumedEndsBitIdentical) {
   const fs::path b = dir("sigkill");
-  // Checkpoints every 0.3 s of wall time; killed 0.1 s after the first, after rows and
-  // frames that the resume drops and writes again.
-  const pid_t pid = agridem_test::startChild(kCli, runArgs(kCharpy, b, {"--checkpoint-interval", "0.3 s"}),
+  // Checkpoints every 0.05 s of wall time; killed 0.02 s after the first, after rows and
+  // frames that the resume drops and writes again. (The whole cut takes about 0.3 s of a
+  // quiet core: a later kill would find the run ended.)
+  const pid_t pid = agridem_test::startChild(kCli, runArgs(kCharpy, b, {"--checkpoint-interval", "0.05 s"}),
                                              dir("sigkill.log"));
   ASSERT_GT(pid, 0);
   ASSERT_TRUE(agridem_test::waitForFile(b / kCheckpointFileName));
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
   kill(pid, SIGKILL);
   ASSERT_EQ(agridem_test::waitForChild(pid), -1) << "the run ended before it was killed: " << readText(dir("sigkill.log"));
   EXPECT_EQ(readResultAttribute((b / (kName + ".h5")).string(), "status"), "running");

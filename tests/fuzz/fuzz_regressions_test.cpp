@@ -4,6 +4,7 @@
 // and set-up checks that ran for minutes (a hang to the watchdog).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -39,6 +40,14 @@ class EditedCopy {
     agridem_test::writeFile(target, text);
   }
   fs::path path(const std::string& file) const { return m_scratch.path() / file; }
+  // "FILE:LINE" of the first line of `file` holding `text` (the scenarios grow: no fixed lines).
+  std::string at(const std::string& file, const std::string& text) const {
+    const std::string content = agridem_test::readText(path(file));
+    const std::size_t found = content.find(text);
+    EXPECT_NE(found, std::string::npos) << text << " not in " << file;
+    const long line = 1 + std::count(content.begin(), content.begin() + static_cast<long>(std::min(found, content.size())), '\n');
+    return path(file).string() + ":" + std::to_string(line);
+  }
 
   // The problems of reading and checking `scenario` as `agridem check` does; empty when valid.
   std::vector<std::string> problems(const std::string& scenario) const {
@@ -126,14 +135,14 @@ TEST(FuzzRegressions, HingeFasterThanAnyMachineIsRefused) {
   const EditedCopy fast("agridem_fuzz_reg_impact", "scenarios/charpy_cutting.yaml", "impact_speed: 3.47 m/s",
                         "impact_speed: 1e308 m/s");
   EXPECT_EQ(fast.problems("scenarios/charpy_cutting.yaml"),
-            std::vector<std::string>{fast.path("scenarios/charpy_cutting.yaml").string() +
-                                     ":41: parts.arm.hinge.impact_speed = 1e308 m/s: must be in (0, 1000]"});
+            std::vector<std::string>{fast.at("scenarios/charpy_cutting.yaml", "impact_speed: 1e308") +
+                                     ": parts.arm.hinge.impact_speed = 1e308 m/s: must be in (0, 1000]"});
   const EditedCopy spin("agridem_fuzz_reg_spin", "scenarios/charpy_cutting.yaml",
                         "initial_angle: -1.2 deg", "initial_angle: -1.2 deg\n      initial_angular_velocity: -1e300 rad/s");
   const std::vector<std::string> problems = spin.problems("scenarios/charpy_cutting.yaml");
   ASSERT_FALSE(problems.empty());
-  EXPECT_EQ(problems[0], spin.path("scenarios/charpy_cutting.yaml").string() +
-                             ":41: parts.arm.hinge.initial_angular_velocity = -1e300 rad/s: must be in [-100000, 100000]");
+  EXPECT_EQ(problems[0], spin.at("scenarios/charpy_cutting.yaml", "initial_angular_velocity: -1e300") +
+                             ": parts.arm.hinge.initial_angular_velocity = -1e300 rad/s: must be in [-100000, 100000]");
   // The study's arm and a chopper's rim speed stay well inside.
   const EditedCopy usual("agridem_fuzz_reg_usual", "scenarios/charpy_cutting.yaml", "impact_speed: 3.47 m/s",
                          "impact_speed: 60 m/s");
@@ -147,8 +156,8 @@ TEST(FuzzRegressions, PivotFarFromItsPartIsRefused) {
   const EditedCopy copy("agridem_fuzz_reg_pivot", "scenarios/charpy_cutting.yaml", "pivot: [0, 0, 815 mm]",
                         "pivot: [0, 0, 1e150 m]");
   EXPECT_EQ(copy.problems("scenarios/charpy_cutting.yaml"),
-            std::vector<std::string>{copy.path("scenarios/charpy_cutting.yaml").string() +
-                                     ":38: parts.arm.hinge.pivot = [0, 0, 1e150 m]: is 1e+150 m from the part's "
+            std::vector<std::string>{copy.at("scenarios/charpy_cutting.yaml", "pivot: [0, 0, 1e150 m]") +
+                                     ": parts.arm.hinge.pivot = [0, 0, 1e150 m]: is 1e+150 m from the part's "
                                      "position against a specimen of 0.12063 m: must be within 100 times the "
                                      "specimen size (check its unit)"});
 }
