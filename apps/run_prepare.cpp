@@ -25,7 +25,8 @@ std::string at(const SourceRef& r) { return sourceLocation(r.file, r.line) + ": 
 
 /// Writes a scenario's bond-type block into the DEM's bond type `t` (`model`: the scenario's
 /// bond law); fields the scenario does not give keep their value in `t`.
-void applyBondTypeSpec(const BondTypeSpec& b, const std::string& model, dem::BondTypeDef& t) {
+void applyBondTypeSpec(const BondTypeSpec& b, const BondSettings& bonds, dem::BondTypeDef& t) {
+  const std::string& model = bonds.model;
   t.name = b.name;
   t.law = model == "parallel" ? dem::BondLaw::ParallelBond : dem::BondLaw::TimoshenkoBeam;
   t.youngsModulus = b.youngsModulus;
@@ -36,6 +37,8 @@ void applyBondTypeSpec(const BondTypeSpec& b, const std::string& model, dem::Bon
   t.dampingCoefficient = b.damping;
   t.strengthCoV = b.strengthCov;
   t.radiusMultiplier = b.radiusMultiplier;
+  t.shearStress = bonds.shearStress == "solid_peak" ? dem::BondShearStress::SolidSectionPeak
+                                                     : dem::BondShearStress::MeanOverSection;
   t.normalStiffnessPerArea = b.normalStiffnessPerArea;
   t.shearStiffnessPerArea = b.shearStiffnessPerArea;
 }
@@ -111,7 +114,7 @@ void buildInternode(const ScenarioDef& def, Prepared& out, std::vector<std::stri
   for (int i = 0; i < 5; ++i) {
     for (const BondTypeSpec& b : def.bondTypes) {
       if (b.name != names[i]) continue;
-      applyBondTypeSpec(b, def.bonds.model, d.bondTypes[static_cast<size_t>(i)]);
+      applyBondTypeSpec(b, def.bonds, d.bondTypes[static_cast<size_t>(i)]);
     }
   }
   try {
@@ -186,7 +189,7 @@ Prepared prepare(const ScenarioDef& def, const RunOptions* options) {
   for (size_t i = 0; def.specimen.kind != SpecimenKind::Internode && i < def.bondTypes.size(); ++i) {
     const BondTypeSpec& b = def.bondTypes[i];
     dem::BondTypeDef t;
-    applyBondTypeSpec(b, def.bonds.model, t);
+    applyBondTypeSpec(b, def.bonds, t);
     w.bondTypes.push_back(t);
     for (const auto& [ta, tb] : b.pairs)
       w.bondTypeRules.push_back(dem::BondTypeRuleDef{def.templateIndex(ta), def.templateIndex(tb), static_cast<int>(i)});

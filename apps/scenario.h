@@ -125,6 +125,7 @@ struct BondTypeSpec {
 /// Bond model settings.
 struct BondSettings {
   std::string model = "timoshenko";  ///< "timoshenko" or "parallel"
+  std::string shearStress = "mean";  ///< the break test's shear stress: "mean" or "solid_peak"
   double gapTolerance = 1e-3;        ///< bond spheres whose gap is at most this x the smaller radius
   unsigned seed = 1;                 ///< strength sampling
   /// `strength_scale: {factor, types}`: one factor on the strengths of several bond types (a

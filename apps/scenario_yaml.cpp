@@ -359,6 +359,7 @@ class ScenarioParser {
     if (n == nullptr) return;
     MapReader r(*n, "bonds", m_problems);
     m_def.bonds.model = r.choice("model", {"timoshenko", "parallel"}, false).value_or("timoshenko");
+    m_def.bonds.shearStress = r.choice("shear_stress", {"mean", "solid_peak"}, false).value_or("mean");
     m_def.bonds.gapTolerance = r.quantity("gap_tolerance", dim::kDimensionless, Range{0.0, 1.0, false, false}, 1e-3);
     m_def.bonds.seed = static_cast<unsigned>(r.integer("seed", 0, 4294967295LL, false).value_or(1));
     if (const YamlNode* scale = r.map("strength_scale", false)) parseStrengthScale(*scale);

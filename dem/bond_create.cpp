@@ -463,9 +463,11 @@ void createBonds(WorldState& s) {
     const BondTypeDef& t = def.bondTypes[bt.type[k]];
     const double rb = bt.radius[k];
     const double area = M_PI * rb * rb, inertia = 0.25 * M_PI * rb * rb * rb * rb, polar = 2.0 * inertia;
+    // The transverse force's shear stress: |V|/A (mean) or 4/3 |V|/A (a solid section's peak).
+    const double shearFactor = t.shearStress == BondShearStress::SolidSectionPeak ? 4.0 / 3.0 : 1.0;
     bt.breakScale[k] = {1.0 / (area * bt.tensileStrength[k]), rb / (inertia * bt.tensileStrength[k]),
                         1.0 / (area * bt.compressiveStrength[k]), rb / (inertia * bt.compressiveStrength[k]),
-                        1.0 / (area * bt.shearStrength[k]), rb / (polar * bt.shearStrength[k])};
+                        shearFactor / (area * bt.shearStrength[k]), rb / (polar * bt.shearStrength[k])};
     bt.dashpot[k] = {0.0, 0.0, 0.0, 0.0};
     if (t.dampingCoefficient > 0.0 && t.dampingConvention == BondDampingConvention::FractionOfCritical) {
       const int a = bt.particleA[k], b = bt.particleB[k];

@@ -119,6 +119,15 @@ enum class BondDampingConvention : uint8_t {
   LocalForceFraction,
 };
 
+/// Which shear stress of the section the break test compares with tau_max (docs/bonds.md,
+/// "Breakage"): the transverse force's part of it; the torque's part is |T| r_b / J either way.
+enum class BondShearStress : uint8_t {
+  /// |V| / A, the mean over the section (Potyondy & Cundall's form, model.md §5.4). The default.
+  MeanOverSection,
+  /// (4/3) |V| / A, the peak of a solid circular section (at its neutral axis, Jourawski).
+  SolidSectionPeak,
+};
+
 /// Parameters of one bond type (model.md §5, Tables 4-6). Stresses positive.
 struct BondTypeDef {
   std::string name;                        ///< used in messages and reports
@@ -131,6 +140,7 @@ struct BondTypeDef {
   double dampingCoefficient = 0.0;         ///< zeta or alpha (see dampingConvention), >= 0
   BondDampingConvention dampingConvention = BondDampingConvention::FractionOfCritical;  ///< how dampingCoefficient is read
   double strengthCoV = 0.0;                ///< coefficient of variation of the three strengths, >= 0
+  BondShearStress shearStress = BondShearStress::MeanOverSection;  ///< the break test's shear stress
   double radiusMultiplier = 1.0;           ///< r_b = radiusMultiplier * min(r_i, r_j), > 0
   /// ParallelBond only: normal stiffness per unit area k_n (unit: Pa/m); 0 means E / L.
   double normalStiffnessPerArea = 0.0;

@@ -154,5 +154,16 @@ TEST(CalibratedScenario, ParallelStiffnessPerAreaKeys) {
                                      "dimension: expected stiffness per area (N/m^3, Pa/m), got pressure (Pa, MPa)"});
 }
 
+// bonds.shear_stress (docs/bonds.md, "Breakage"): every bond type takes it; `mean` by default.
+TEST(CalibratedScenario, ShearStressKey) {
+  const std::string base = "include: charpy_cutting.yaml\n";
+  const Prepared mean = prepare(load("charpy_cutting.yaml"), nullptr);
+  for (const auto& t : mean.sim.world.bondTypes) EXPECT_EQ(t.shearStress, dem::BondShearStress::MeanOverSection) << t.name;
+  const Prepared peak = prepare(loadScenarioText(base + "bonds: {shear_stress: solid_peak}\n", "test.yaml", kScenarios.string()), nullptr);
+  for (const auto& t : peak.sim.world.bondTypes) EXPECT_EQ(t.shearStress, dem::BondShearStress::SolidSectionPeak) << t.name;
+  EXPECT_EQ(problemsOf(base + "bonds: {shear_stress: peak}\n"),
+            std::vector<std::string>{"test.yaml:2: bonds.shear_stress = peak: must be one of: mean, solid_peak"});
+}
+
 }  // namespace
 }  // namespace app

@@ -287,6 +287,31 @@ TEST(Bonds, SingleBondBreaksAtCriterionInEachMode) {
   }
 }
 
+// The shear stress the break test takes (docs/bonds.md, "Breakage"): the transverse force over
+// the area (the mean, the default), or the peak of a solid circular section, (4/3) |V| / A,
+// which breaks the same bond at 3/4 of the force. The torque's part is the same in both.
+TEST(Bonds, ShearStressConventionSetsTheTransverseBreakForce) {
+  const double A = M_PI * kR * kR, J = 0.5 * M_PI * std::pow(kR, 4);
+  for (BondLaw law : kLaws) {
+    const std::string name = law == BondLaw::TimoshenkoBeam ? "Timoshenko" : "parallel";
+    BondTypeDef t = bondType(law, 0.7);
+    t.maxShearStress = 1e5;
+    // Ramped to twice the mean rule's break force, so that the ramp's factor at the break is
+    // the fraction of it: 0.5 (mean) and 0.375 (solid section's peak).
+    const Break mean = loadToFailure(law, t, Vec3(0, 0, 2.0 * 1e5 * A), Vec3::Zero());
+    t.shearStress = BondShearStress::SolidSectionPeak;
+    const Break peak = loadToFailure(law, t, Vec3(0, 0, 2.0 * 1e5 * A), Vec3::Zero());
+    EXPECT_EQ(mean.event.mode, BondBreakMode::Shear) << name;
+    EXPECT_EQ(peak.event.mode, BondBreakMode::Shear) << name;
+    EXPECT_NEAR(mean.factor * 2.0, 1.0, 0.01) << name << ": V = tau A";
+    EXPECT_NEAR(peak.factor * 2.0, 0.75, 0.0075) << name << ": V = 3/4 tau A";
+    // Twisted: T = tau J / r_b under either rule.
+    const Break twist = loadToFailure(law, t, Vec3::Zero(), Vec3(2.0 * 1e5 * J / kR, 0, 0));
+    EXPECT_EQ(twist.event.mode, BondBreakMode::Shear) << name;
+    EXPECT_NEAR(twist.factor * 2.0, 1.0, 0.01) << name << " twist";
+  }
+}
+
 TEST(Bonds, StrengthsDrawnWithCoVFromSeed) {
   std::vector<Vec3> line;
   for (int i = 0; i < 2001; ++i) line.push_back(Vec3(2 * kR * i, 0, 0));
