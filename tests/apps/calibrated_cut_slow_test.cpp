@@ -53,9 +53,10 @@ TEST(CalibratedScenarioSlow, TheCalibratedCutMeetsTheMeasuredWorkWithinFivePerce
   const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
   const double work = summaryNumber(json, "cutting_work_trapezoid_J");
   EXPECT_NEAR(work, kMeasuredCutJ, 0.05 * kMeasuredCutJ) << json;
-  // The flywheel pays for it (model.md §8; 5 % for the ledger's residual).
+  // The flywheel pays for it (model.md §8): its loss is the blade's work within issue 15's 0.1 %
+  // (measured: 16.81345 against 16.81335 J).
   EXPECT_NEAR(summaryNumber(json, "flywheel_energy_loss_J"), summaryNumber(json, "blade_work_J"),
-              0.05 * summaryNumber(json, "blade_work_J"));
+              1e-3 * summaryNumber(json, "blade_work_J"));
 }
 
 }  // namespace
