@@ -13,31 +13,18 @@
 
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
+#include "tests/apps/scratch_dir.h"
 
 namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+using agridem_test::readText;
+using agridem_test::summaryNumber;
 const fs::path kScenarios = fs::path(AGRIDEM_SOURCE_DIR) / "scenarios";
 
 // The study's measured cutting work (unit: J).
 constexpr double kMeasuredCutJ = 17.57;
-
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-double summaryNumber(const std::string& json, const std::string& key) {
-  std::string k = "\"";
-  k.append(key);
-  k.append("\": ");
-  const size_t at = json.find(k);
-  if (at == std::string::npos) return std::nan("");
-  return std::stod(json.substr(at + k.size()));
-}
 
 TEST(CalibratedScenarioSlow, TheCalibratedCutMeetsTheMeasuredWorkWithinFivePercent) {
   const ScenarioDef def = loadScenario((kScenarios / "charpy_cutting_calibrated.yaml").string());

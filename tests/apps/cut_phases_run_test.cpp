@@ -17,11 +17,13 @@
 #include "apps/run_checkpoint.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
+#include "tests/apps/scratch_dir.h"
 
 namespace app {
 namespace {
 
 namespace fs = std::filesystem;
+using agridem_test::readText;
 const fs::path kScenarios = fs::path(AGRIDEM_SOURCE_DIR) / "scenarios";
 
 constexpr double kStrikerRadius = 0.815;              // m
@@ -41,28 +43,11 @@ double freeSwingTime(double x, double ahead = 0.0) {
   return (theta - kTheta0) / kOmega0;
 }
 
-std::string readText(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 struct CutRun {
   RunReport report;
   std::string json, log;
   // A number of summary.json; NaN when absent, null or not a number.
-  double value(const std::string& key) const {
-    std::string quoted = "\"";
-    quoted.append(key).append("\": ");
-    const size_t at = json.find(quoted);
-    if (at == std::string::npos) return std::nan("");
-    try {
-      return std::stod(json.substr(at + quoted.size()));
-    } catch (const std::exception&) {
-      return std::nan("");
-    }
-  }
+  double value(const std::string& key) const { return agridem_test::summaryNumber(json, key); }
   bool isNull(const std::string& key) const {
     std::string quoted = "\"";
     quoted.append(key).append("\": null");

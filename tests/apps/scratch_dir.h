@@ -3,6 +3,8 @@
 
 #include <unistd.h>
 
+#include <cmath>
+#include <exception>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -19,6 +21,20 @@ inline std::string readText(const std::filesystem::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+/// The number after `"key": ` in a summary.json's text; NaN when the key is absent, null or
+/// not a number.
+inline double summaryNumber(const std::string& json, const std::string& key) {
+  std::string quoted = "\"";  // built by append: GCC 12's -Wrestrict misfires on literal + string
+  quoted.append(key).append("\": ");
+  const size_t at = json.find(quoted);
+  if (at == std::string::npos) return std::nan("");
+  try {
+    return std::stod(json.substr(at + quoted.size()));
+  } catch (const std::exception&) {
+    return std::nan("");
+  }
 }
 
 /// Writes `text` as the whole of file `p`.

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -42,6 +43,24 @@ double summaryNumber(const std::string& json, const std::string& key) {
   const size_t at = json.find(jsonKey(key));
   EXPECT_NE(at, std::string::npos) << key << " missing in\n" << json;
   return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
+}
+
+// Runs a shipped scenario through the code of `agridem run` into a fresh folder of the
+// temporary directory (its name carries the process id); returns summary.json's text.
+std::string runToSummary(const std::string& file, const std::string& outName, fs::path& outDir,
+                         std::optional<int64_t> maxSteps = std::nullopt) {
+  const ScenarioDef def = loadScenario((kScenarios / file).string());
+  RunOptions opt;
+  outDir = fs::path(testing::TempDir()) / (outName + "_" + std::to_string(::getpid()));
+  opt.outputDir = outDir.string();
+  fs::remove_all(opt.outputDir);
+  opt.maxSteps = maxSteps;
+  opt.quiet = true;
+  std::ostringstream log;
+  opt.log = &log;
+  const RunReport r = runScenario(def, opt);
+  EXPECT_EQ(r.exitCode, kExitOk) << r.message;
+  return readText(outDir / "summary.json");
 }
 
 std::vector<fs::path> scenarioFiles() {
@@ -90,18 +109,10 @@ TEST(ScenarioSmoke, EveryFileChecksAndRunsTenSteps) {
 }
 
 TEST(ScenarioSmoke, ShortCharpyCutEndToEnd) {
-  const ScenarioDef def = loadScenario((kScenarios / "charpy_cutting.yaml").string());
-  RunOptions opt;
-  opt.outputDir = (fs::path(testing::TempDir()) / "agridem_charpy_e2e").string();
-  fs::remove_all(opt.outputDir);
   // The whole default run: 10 ms of simulated time, the blade meets the stalk after about
   // 1.5 ms and its edge is past the far side after 8.5 ms (a few seconds of wall time).
-  opt.quiet = true;
-  std::ostringstream log;
-  opt.log = &log;
-  const RunReport r = runScenario(def, opt);
-  ASSERT_EQ(r.exitCode, kExitOk) << r.message;
-  const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
+  fs::path dir;
+  const std::string json = runToSummary("charpy_cutting.yaml", "agridem_charpy_e2e", dir);
   for (const std::string& key : summaryKeys(TestKind::Cutting))
     EXPECT_NE(json.find(jsonKey(key)), std::string::npos) << key << " missing in\n" << json;
   // The keys the issue names, spelled out.
@@ -111,10 +122,7 @@ TEST(ScenarioSmoke, ShortCharpyCutEndToEnd) {
     EXPECT_NE(json.find(jsonKey(key)), std::string::npos) << key;
   // The blade cut the stalk: it did work, and the flywheel paid for it (model.md §8: the
   // flywheel's loss equals the blade's work; 5 % allows for the ledger's residual).
-  auto value = [&json](const std::string& key) {
-    const size_t at = json.find(jsonKey(key));
-    return std::stod(json.substr(at + key.size() + 4));
-  };
+  auto value = [&json](const std::string& key) { return summaryNumber(json, key); };
   EXPECT_GT(value("blade_work_J"), 0.0);
   EXPECT_GT(value("peak_cutting_force_N"), 0.0);
   EXPECT_NEAR(value("flywheel_energy_loss_J"), value("blade_work_J"), 0.05 * value("blade_work_J"));
@@ -123,24 +131,15 @@ TEST(ScenarioSmoke, ShortCharpyCutEndToEnd) {
   EXPECT_GT(value("bonds_broken"), 0.0);
   EXPECT_EQ(value("particles_removed"), 0.0);  // the default domain holds every particle
   EXPECT_GT(value("cutting_work_trapezoid_J"), 0.0);
-  EXPECT_TRUE(fs::exists(fs::path(opt.outputDir) / "charpy_cutting_curve.csv"));
+  EXPECT_TRUE(fs::exists(dir / "charpy_cutting_curve.csv"));
 }
 
 // A short three-point bending run (the tool touches the stalk after 1.5 ms at the scenario's
 // speed-up): both kinetic-to-strain ratios are reported, the mean (a ratio of time integrals over
 // the loading steps) is positive and cannot exceed the largest per-step ratio.
 TEST(ScenarioSmoke, ShortBendingRunReportsBothKineticToStrainRatios) {
-  const ScenarioDef def = loadScenario((kScenarios / "three_point_bending.yaml").string());
-  RunOptions opt;
-  opt.outputDir = (fs::path(testing::TempDir()) / "agridem_bending_short").string();
-  fs::remove_all(opt.outputDir);
-  opt.maxSteps = 2000;  // 5 ms: 1.5 ms of approach, 3.5 ms (1.2 mm) of loading
-  opt.quiet = true;
-  std::ostringstream log;
-  opt.log = &log;
-  const RunReport r = runScenario(def, opt);
-  ASSERT_EQ(r.exitCode, kExitOk) << r.message;
-  const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
+  fs::path dir;  // 2000 steps, 5 ms: 1.5 ms of approach, 3.5 ms (1.2 mm) of loading
+  const std::string json = runToSummary("three_point_bending.yaml", "agridem_bending_short", dir, 2000);
   auto value = [&json](const std::string& key) { return summaryNumber(json, key); };
   const double maxRatio = value("max_kinetic_to_strain_ratio"), meanRatio = value("mean_kinetic_to_strain_ratio");
   EXPECT_GT(meanRatio, 0.0);
@@ -153,21 +152,13 @@ TEST(ScenarioSmoke, ShortBendingRunReportsBothKineticToStrainRatios) {
 // scenario's solver.max_removed_fraction lets the test go on with what stays between the jaws.
 // (With the default share, 0.2, it stopped just short of the end: a shipped scenario that fails.)
 TEST(ScenarioSmoke, SideCompressionRunsToSeventyFivePercent) {
-  const ScenarioDef def = loadScenario((kScenarios / "side_compression.yaml").string());
-  RunOptions opt;
-  opt.outputDir = (fs::path(testing::TempDir()) / ("agridem_compression_" + std::to_string(::getpid()))).string();
-  fs::remove_all(opt.outputDir);
-  opt.quiet = true;
-  std::ostringstream log;
-  opt.log = &log;
-  const RunReport r = runScenario(def, opt);
-  ASSERT_EQ(r.exitCode, kExitOk) << r.message;
-  const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
+  fs::path dir;
+  const std::string json = runToSummary("side_compression.yaml", "agridem_compression", dir);
   auto value = [&json](const std::string& key) { return summaryNumber(json, key); };
   EXPECT_NE(json.find("stop displacement reached"), std::string::npos) << json;
   EXPECT_GT(value("force_at_75pct_N"), 0.0);
   EXPECT_LE(value("particles_removed"), 0.6 * value("particle_count"));
-  fs::remove_all(opt.outputDir);
+  fs::remove_all(dir);
 }
 
 }  // namespace
