@@ -46,9 +46,11 @@ add_library(agridem_io
 )
 add_library(agridem::io ALIAS agridem_io)
 target_include_directories(agridem_io PUBLIC ${PROJECT_SOURCE_DIR})
+# Threads: the result file's writer thread (apps/output_h5.h, writeInBackground).
+find_package(Threads REQUIRED)
 target_link_libraries(agridem_io
   PUBLIC agridem::dem agridem::machine agridem::coupling
-  PRIVATE yaml-cpp ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+  PRIVATE yaml-cpp Threads::Threads ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
 target_include_directories(agridem_io SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(agridem_io PRIVATE ${HDF5_DEFINITIONS})
 agridem_set_warnings(agridem_io)

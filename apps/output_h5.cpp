@@ -5,12 +5,18 @@
 // chunk indices) in its cache, so the file on disk keeps the state of the last flush.
 #include "apps/output_h5.h"
 
+#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
 #include <chrono>
 #include <cmath>
+#include <atomic>
+#include <deque>
+#include <exception>
 #include <limits>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
 #include <H5Cpp.h>
 
@@ -50,7 +56,7 @@ std::string systemReason() {
 // The system's reason of the first failed HDF5 call in the current guarded() call, recorded by
 // HDF5's automatic error handler while the error stack is whole (the destructors that run
 // while the exception unwinds clear it).
-std::string g_systemReason;
+thread_local std::string g_systemReason;
 
 herr_t recordFailure(hid_t, void*) {
   if (g_systemReason.empty()) g_systemReason = systemReason();
@@ -77,6 +83,16 @@ auto guarded(const std::string& path, const char* what, F&& f) -> decltype(f()) 
   }
 }
 
+// A dataset of frames (one frame a chunk) is written straight to the file: its whole chunks
+// gain nothing from HDF5's chunk cache, which would hold every frame until the next flush and
+// make that flush write them all (the run's last flush, mostly). Series datasets keep the cache:
+// their chunks fill over several blocks of rows.
+H5::DSetAccPropList accessFor(hsize_t chunkRows) {
+  H5::DSetAccPropList access;
+  if (chunkRows == 1) access.setChunkCache(0, 0, 1.0);
+  return access;
+}
+
 // A dataset that grows along its first axis; each row has the shape `rowShape`.
 class Extendible {
  public:
@@ -93,7 +109,7 @@ class Extendible {
     H5::DataSpace space(static_cast<int>(dims.size()), dims.data(), maxDims.data());
     H5::DSetCreatPropList props;
     props.setChunk(static_cast<int>(chunk.size()), chunk.data());
-    m_set = group.createDataSet(name, type, space, props);
+    m_set = group.createDataSet(name, type, space, props, accessFor(chunkRows));
   }
   // Appends `rows` rows, row-major, each of `rowSize()` values: one extent change and one
   // hyperslab write.
@@ -123,6 +139,11 @@ class Extendible {
     H5::DataSpace space = m_set.getSpace();
     std::vector<hsize_t> dims(static_cast<size_t>(space.getSimpleExtentNdims()));
     space.getSimpleExtentDims(dims.data());
+    if (H5::DSetCreatPropList created = m_set.getCreatePlist(); created.getLayout() == H5D_CHUNKED) {
+      std::vector<hsize_t> chunk(dims.size());
+      created.getChunk(static_cast<int>(chunk.size()), chunk.data());
+      if (chunk[0] == 1) m_set = group.openDataSet(name, accessFor(1));  // a frame dataset
+    }
     if (dims.empty() || dims[0] < keepRows)
       throw OutputError(path + ": " + name + ": holds " + std::to_string(dims.empty() ? 0 : dims[0]) + " rows, the checkpoint " +
                         std::to_string(keepRows) + ": not the result file the checkpoint was taken with");
@@ -163,11 +184,124 @@ struct Column {
     const T d[3] = {v.x(), v.y(), v.z()};
     push(d, 3);
   }
-  void write() {
-    const size_t width = set.rowSize();
-    if (width > 0 && !pending.empty()) set.append(pending.data(), pending.size() / width);
-    pending.clear();
+  // The rows not yet written, taken out of the column (to be written by write(rows)).
+  std::vector<T> take() {
+    std::vector<T> rows;
+    rows.reserve(pending.capacity());
+    rows.swap(pending);
+    return rows;
   }
+  void write(const std::vector<T>& rows) {
+    const size_t width = set.rowSize();
+    if (width > 0 && !rows.empty()) set.append(rows.data(), rows.size() / width);
+  }
+};
+
+// Rows of every series column, taken together; written in the order they were taken.
+struct RowBlock {
+  struct Rows {
+    Column<double>* doubleColumn = nullptr;
+    Column<int64_t>* integerColumn = nullptr;
+    std::vector<double> doubles;
+    std::vector<int64_t> integers;
+  };
+  std::vector<Rows> columns;
+  void take(Column<double>& c) { columns.push_back({&c, nullptr, c.take(), {}}); }
+  void take(Column<int64_t>& c) { columns.push_back({nullptr, &c, {}, c.take()}); }
+  void write() const {
+    for (const Rows& r : columns) {
+      if (r.doubleColumn) r.doubleColumn->write(r.doubles);
+      if (r.integerColumn) r.integerColumn->write(r.integers);
+    }
+  }
+};
+
+// The writer's own thread (ResultWriter::writeInBackground): jobs run one after another in
+// the order they were posted; the first that throws stops the rest, and its exception goes to
+// the caller's next post() or drain(). It sleeps on a condition variable while there is
+// nothing to do, so it takes no time from the step loop's thread then.
+class WriterThread {
+ public:
+  WriterThread() : m_thread([this] { work(); }) {}
+  ~WriterThread() {
+    {
+      const std::lock_guard<std::mutex> lock(m_mutex);
+      m_stopping = true;
+    }
+    m_wake.notify_all();
+    m_thread.join();
+  }
+  WriterThread(const WriterThread&) = delete;
+  WriterThread& operator=(const WriterThread&) = delete;
+
+  // Queues a job; waits while kBackgroundQueueJobs are queued. Throws the thread's error.
+  void post(std::function<void()> job) {
+    std::unique_lock<std::mutex> lock(m_mutex);
+    m_done.wait(lock, [this] { return m_error || m_jobs.size() < kBackgroundQueueJobs; });
+    rethrowLocked();
+    m_jobs.push_back(std::move(job));
+    lock.unlock();
+    m_wake.notify_one();
+  }
+  // Waits until every job posted has run. Throws the thread's error.
+  void drain() {
+    std::unique_lock<std::mutex> lock(m_mutex);
+    m_done.wait(lock, [this] { return m_error || (m_jobs.empty() && !m_busy); });
+    rethrowLocked();
+  }
+  // Throws the thread's error, if it has one.
+  void check() {
+    const std::lock_guard<std::mutex> lock(m_mutex);
+    rethrowLocked();
+  }
+  // The thread's own time in its jobs so far (unit: s).
+  double busySeconds() const {
+    const std::lock_guard<std::mutex> lock(m_mutex);
+    return m_busySeconds;
+  }
+
+ private:
+  // An error is thrown once, as a failed call would throw it; the calls after it (the run's
+  // status "failed: ...") are tried again, as they would be without the thread.
+  void rethrowLocked() {
+    if (!m_error) return;
+    std::exception_ptr error = m_error;
+    m_error = nullptr;
+    std::rethrow_exception(error);
+  }
+  void work() {
+    std::unique_lock<std::mutex> lock(m_mutex);
+    for (;;) {
+      m_wake.wait(lock, [this] { return m_stopping || !m_jobs.empty(); });
+      if (m_jobs.empty()) return;  // stopping, and nothing left
+      std::function<void()> job = std::move(m_jobs.front());
+      m_jobs.pop_front();
+      m_busy = true;
+      lock.unlock();
+      const Clock::time_point start = Clock::now();
+      std::exception_ptr error;
+      try {
+        job();
+      } catch (...) {
+        error = std::current_exception();
+      }
+      const double seconds = secondsSince(start);
+      lock.lock();
+      m_busy = false;
+      m_busySeconds += seconds;
+      if (error && !m_error) m_error = error;
+      if (error) m_jobs.clear();  // nothing handed over after a failure is written
+      m_done.notify_all();
+    }
+  }
+
+  mutable std::mutex m_mutex;
+  std::condition_variable m_wake, m_done;
+  std::deque<std::function<void()>> m_jobs;
+  bool m_busy = false, m_stopping = false;
+  std::exception_ptr m_error;
+  double m_busySeconds = 0.0;
+  std::thread m_thread;  // last: it starts once the members above exist
 };
 
 template <typename T>
@@ -233,44 +367,94 @@ struct ResultWriter::Impl {
     Column<double> position, orientation, velocity, angularVelocity, force, torque, drive;
   };
   std::vector<BodySeries> bodies;
-  int64_t pendingRows = 0;  // rows in the columns, not yet written
+  int64_t pendingRows = 0;  // rows in the columns, not yet written or handed over
   // frames
   Extendible frameTime, pPos, pOri, pVel, pAng, pActive, sPos, bIntact, bTime, bMode;
   std::vector<Extendible> bodyVertices;
-  int64_t frames = 0, rows = 0;
+  int64_t frames = 0, rows = 0;  // appended (handed over included)
   // flushes
   double flushInterval = kDefaultFlushInterval;
-  Clock::time_point lastFlush;
-  int64_t flushes = 0;
-  WriterProfile profile;
+  Clock::time_point lastFlush;  // the last flush done or handed over
+  std::atomic<int64_t> flushes{0};
+  WriterProfile profile;  // the caller's side; the thread's time is its own
+  // Last: stopped (joined) before the datasets it writes go.
+  std::unique_ptr<WriterThread> thread;
 
-  // The buffered rows as one block per dataset.
+  // The caller's thread from here on; HDF5 is called only by the writer's thread while there
+  // is one. The first three run on whichever thread writes.
+  void writeRows(const RowBlock& block) { block.write(); }
+  void flushFile() {
+    file.flush(H5F_SCOPE_GLOBAL);
+    ++flushes;
+  }
+  void writeFrame(const FrameData& f) {
+    frameTime.append(&f.time);
+    if (particles) {
+      pPos.append(flat(f.particlePosition).data());
+      pOri.append(flat(f.particleOrientation).data());
+      pVel.append(flat(f.particleVelocity).data());
+      pAng.append(flat(f.particleAngularVelocity).data());
+      if (f.particleActive.size() == particleCount) {
+        pActive.append(f.particleActive.data());
+      } else {
+        const std::vector<uint8_t> all(particleCount, 1);  // no removals given: every particle in
+        pActive.append(all.data());
+      }
+      sPos.append(flat(f.spherePosition).data());
+    }
+    if (bonds) {
+      bIntact.append(f.bondIntact.data());
+      bTime.append(f.bondBreakTime.data());
+      bMode.append(f.bondBreakMode.data());
+    }
+    for (size_t b = 0; b < bodyVertices.size(); ++b) bodyVertices[b].append(flat(f.bodyVertices[b]).data());
+  }
+
+  // Runs `job` (HDF5 calls) now, or hands it to the writer's thread; errors as OutputError
+  // saying `what`.
+  void run(const char* what, std::function<void()> job) {
+    if (!thread) {
+      guarded(path, what, job);
+      return;
+    }
+    thread->post([this, what, job = std::move(job)] { guarded(path, what, job); });
+  }
+  // The buffered rows, as one block per dataset.
   void writePending() {
     if (pendingRows == 0) return;
     const Clock::time_point start = Clock::now();
-    time.write();
-    steps.write();
-    bondsBroken.write();
-    for (Column<double>& e : energy) e.write();
-    residual.write();
+    auto block = std::make_shared<RowBlock>();
+    block->take(time);
+    block->take(steps);
+    block->take(bondsBroken);
+    for (Column<double>& e : energy) block->take(e);
+    block->take(residual);
     for (BodySeries& b : bodies) {
       for (Column<double>* c : {&b.position, &b.orientation, &b.velocity, &b.angularVelocity, &b.force, &b.torque, &b.drive})
-        c->write();
+        block->take(*c);
     }
     pendingRows = 0;
+    run("cannot write the time series", [this, block] { writeRows(*block); });
     profile.series += secondsSince(start);
   }
+  // The rows in memory and a flush of the whole file, done or handed over.
   void flush() {
     writePending();
     const Clock::time_point start = Clock::now();
-    file.flush(H5F_SCOPE_GLOBAL);
+    run("cannot flush the result file", [this] { flushFile(); });
     lastFlush = Clock::now();
     profile.flush += secondsSince(start);
     ++profile.flushes;
-    ++flushes;
   }
   void flushIfDue() {
     if (secondsSince(lastFlush) >= flushInterval) flush();
+  }
+  // Waits until everything handed over is on disk (nothing to wait for without a thread).
+  void wait() {
+    if (!thread) return;
+    const Clock::time_point start = Clock::now();
+    thread->drain();
+    profile.flush += secondsSince(start);
   }
 };
 
@@ -468,12 +652,19 @@ ResultWriter::~ResultWriter() {
   // A destructor must not throw: a run that failed to write has reported it already.
   try {
     m_impl->flush();
+    m_impl->wait();
   } catch (...) {
   }
+  m_impl->thread.reset();
+}
+
+void ResultWriter::writeInBackground() {
+  if (!m_impl->thread) m_impl->thread = std::make_unique<WriterThread>();
 }
 
 void ResultWriter::appendSeries(const SeriesRow& row) {
   Impl& m = *m_impl;
+  if (m.thread) m.thread->check();
   guarded(m.path, "cannot write the time series", [&] {
     const Clock::time_point start = Clock::now();
     m.time.push(row.time);
@@ -497,59 +688,63 @@ void ResultWriter::appendSeries(const SeriesRow& row) {
     ++m.rows;
     ++m.pendingRows;
     m.profile.series += secondsSince(start);
-    if (m.pendingRows >= kSeriesBufferRows) m.writePending();
+    if (m.pendingRows >= (m.thread ? kBackgroundBlockRows : kSeriesBufferRows)) m.writePending();
     m.flushIfDue();
   });
 }
 
 void ResultWriter::appendFrame(const FrameData& f) {
   Impl& m = *m_impl;
-  guarded(m.path, "cannot write a frame", [&] {
-    const Clock::time_point start = Clock::now();
-    m.frameTime.append(&f.time);
-    if (m.particles) {
-      m.pPos.append(flat(f.particlePosition).data());
-      m.pOri.append(flat(f.particleOrientation).data());
-      m.pVel.append(flat(f.particleVelocity).data());
-      m.pAng.append(flat(f.particleAngularVelocity).data());
-      if (f.particleActive.size() == m.particleCount) {
-        m.pActive.append(f.particleActive.data());
-      } else {
-        const std::vector<uint8_t> all(m.particleCount, 1);  // no removals given: every particle in
-        m.pActive.append(all.data());
-      }
-      m.sPos.append(flat(f.spherePosition).data());
-    }
-    if (m.bonds) {
-      m.bIntact.append(f.bondIntact.data());
-      m.bTime.append(f.bondBreakTime.data());
-      m.bMode.append(f.bondBreakMode.data());
-    }
-    for (size_t b = 0; b < m.bodyVertices.size(); ++b) m.bodyVertices[b].append(flat(f.bodyVertices[b]).data());
-    ++m.frames;
-    m.profile.frames += secondsSince(start);
-    m.flushIfDue();
-  });
+  if (m.thread) {
+    appendFrame(FrameData(f));  // the thread's own copy
+    return;
+  }
+  const Clock::time_point start = Clock::now();
+  m.run("cannot write a frame", [&m, &f] { m.writeFrame(f); });
+  ++m.frames;
+  m.profile.frames += secondsSince(start);
+  m.flushIfDue();
+}
+
+void ResultWriter::appendFrame(FrameData&& f) {
+  Impl& m = *m_impl;
+  if (!m.thread) {
+    appendFrame(static_cast<const FrameData&>(f));
+    return;
+  }
+  const Clock::time_point start = Clock::now();
+  auto frame = std::make_shared<FrameData>(std::move(f));
+  m.run("cannot write a frame", [&m, frame] { m.writeFrame(*frame); });
+  ++m.frames;
+  m.profile.frames += secondsSince(start);
+  m.flushIfDue();
 }
 
 void ResultWriter::flush() {
   Impl& m = *m_impl;
-  guarded(m.path, "cannot flush the result file", [&] { m.flush(); });
+  m.flush();
+  m.wait();
 }
 
 void ResultWriter::setStatus(const std::string& status) {
   Impl& m = *m_impl;
-  guarded(m.path, "cannot write the status", [&] {
+  m.writePending();
+  m.run("cannot write the status", [&m, status] {
     H5::Group root = m.file.openGroup("/");
     setStringAttr(root, "status", status);
-    m.flush();
   });
+  m.flush();
+  m.wait();
 }
 
 int64_t ResultWriter::frameCount() const { return m_impl->frames; }
 int64_t ResultWriter::seriesCount() const { return m_impl->rows; }
-int64_t ResultWriter::flushCount() const { return m_impl->flushes; }
-const WriterProfile& ResultWriter::profile() const { return m_impl->profile; }
+int64_t ResultWriter::flushCount() const { return m_impl->flushes.load(); }
+WriterProfile ResultWriter::profile() const {
+  WriterProfile p = m_impl->profile;
+  p.background = m_impl->thread ? m_impl->thread->busySeconds() : 0.0;
+  return p;
+}
 
 std::vector<double> readResultSeries(const std::string& path, const std::string& dataset) {
   return guarded(path, ("cannot read " + dataset).c_str(), [&] {

@@ -99,13 +99,25 @@ struct FrameData {
   std::vector<std::vector<dem::Vec3>> bodyVertices;  ///< per body, world positions (unit: m)
 };
 
-/// Wall-clock time the writer spent, accumulated (unit: s).
+/// Wall-clock time the writer spent, accumulated (unit: s). series, frames and flush are the
+/// caller's time in the writer's calls: with the writer's own thread (writeInBackground) that
+/// is handing the data over and waiting for it, and `background` is the thread's own time,
+/// spent beside the caller's.
 struct WriterProfile {
-  double series = 0.0;   ///< buffering rows and writing the blocks of rows
-  double frames = 0.0;   ///< writing frames
-  double flush = 0.0;    ///< H5Fflush of the whole file
-  int64_t flushes = 0;   ///< flushes (the one at creation not counted)
+  double series = 0.0;      ///< buffering rows and writing (or handing over) the blocks of rows
+  double frames = 0.0;      ///< writing (or handing over) frames
+  double flush = 0.0;       ///< H5Fflush of the whole file (or waiting for the writer's thread)
+  double background = 0.0;  ///< the writer's thread at work (0 without one)
+  int64_t flushes = 0;      ///< flushes (the one at creation not counted)
 };
+
+/// Time-series rows handed to the writer's thread as one block (writeInBackground): a quarter
+/// of kSeriesBufferRows, so that what is left for the end of a run is small.
+inline constexpr int64_t kBackgroundBlockRows = 256;
+
+/// Jobs (blocks of rows, frames, flushes) that may wait for the writer's thread before the
+/// caller waits for it: the memory a slow disk can take is bounded.
+inline constexpr size_t kBackgroundQueueJobs = 64;
 
 /// Where a re-opened result file goes on (agridem resume): the rows and frames it keeps.
 struct ResultAppendPoint {
@@ -135,17 +147,24 @@ class ResultWriter {
   ResultWriter(const ResultWriter&) = delete;
   ResultWriter& operator=(const ResultWriter&) = delete;
 
+  /// From now on the file is written by a thread of the writer's own (the HDF5 calls are
+  /// made there and nowhere else): appends hand their data over and return; flush() and
+  /// setStatus() wait until everything handed over is on disk. An error of that thread is
+  /// thrown, as the same OutputError, by the next call. Results are the same bytes either way.
+  void writeInBackground();
   /// Appends one row to the time series: kept in memory, written with the next block of
-  /// kSeriesBufferRows rows or the next flush. Flushes when the interval has passed. Throws
-  /// OutputError.
+  /// kSeriesBufferRows rows (kBackgroundBlockRows in the background) or the next flush. Flushes
+  /// when the interval has passed. Throws OutputError.
   void appendSeries(const SeriesRow& row);
-  /// Writes one frame now (not flushed); flushes when the interval has passed. Throws OutputError.
+  /// Writes one frame now, or hands it over in the background (not flushed); flushes when the
+  /// interval has passed. Throws OutputError.
   void appendFrame(const FrameData& frame);
+  void appendFrame(FrameData&& frame);
   /// Writes the rows in memory and flushes the file: what has been appended is on disk.
   /// Throws OutputError.
   void flush();
   /// Sets the root attribute `status` ("running", "completed", "interrupted", "failed: ...")
-  /// and flushes (with the rows in memory).
+  /// and flushes (with the rows in memory); what has been appended is on disk.
   void setStatus(const std::string& status);
   /// Frames and series rows appended so far (rows in memory included).
   int64_t frameCount() const;
@@ -153,7 +172,7 @@ class ResultWriter {
   /// Flushes so far, the one at creation included.
   int64_t flushCount() const;
   /// Time spent writing so far.
-  const WriterProfile& profile() const;
+  WriterProfile profile() const;
 
  private:
   struct Impl;

@@ -124,6 +124,13 @@ void makeFrame(const RunState& run, FrameData& f) {
   }
 }
 
+// With two threads or more (--threads), the result file is written on a thread of its own,
+// beside the step loop's: the DEM stages of a small specimen stay on one thread (docs/dem.md,
+// "Threads"), and the second core takes the HDF5 writes. With --threads 1 the run keeps to one.
+void writeOnItsThreadWhenThereAreTwo(RunState& run) {
+  if (run.world().threadCount() >= 2) run.writer->writeInBackground();
+}
+
 }  // namespace
 
 bool openOutput(RunState& run) {
@@ -154,6 +161,7 @@ bool openOutput(RunState& run) {
     report.resultFile.clear();
     return false;
   }
+  writeOnItsThreadWhenThereAreTwo(run);
   return true;
 }
 
@@ -163,6 +171,7 @@ void reopenOutput(RunState& run, int64_t seriesRows, int64_t frames) {
   run.report.resultFile = (fs::path(run.folder.dir) / run.h5Name).string();
   run.writer = std::make_unique<ResultWriter>(run.report.resultFile, resultLayout(run), ResultAppendPoint{seriesRows, frames},
                                               run.def.output.particles, run.def.output.bonds, run.options.flushInterval);
+  writeOnItsThreadWhenThereAreTwo(run);
 }
 
 void writeOutput(RunState& run, bool frame) {
@@ -178,8 +187,8 @@ void writeOutput(RunState& run, bool frame) {
       const ScopedTimer timer(run.timers.frames);
       makeFrame(run, f);
     }
-    run.writer->appendFrame(f);
     run.frameTimes.push_back(f.time);
+    run.writer->appendFrame(std::move(f));
   }
 }
 

@@ -33,6 +33,7 @@ RunProfile collectProfile(const dem::StepProfile& dem, const coupling::CouplingP
   p.demSteps = demSteps;
   p.neighbourRebuilds = dem.rebuildCount;
   p.flushes = writer.flushes;
+  p.outputThreadSeconds = writer.background;
   double demStages = 0.0;
   for (const DemStage& s : kDemStages) {
     p.stages.push_back({s.key, s.label, dem.*s.seconds});
@@ -71,6 +72,10 @@ std::string formatProfile(const RunProfile& p) {
   };
   for (const ProfileStage& s : p.stages) row(s.label, s.seconds);
   row("loop", p.loopSeconds);
+  if (p.outputThreadSeconds > 0.0) {
+    std::snprintf(line, sizeof line, "  (the result file's own thread wrote for %.4f s beside the loop)\n", p.outputThreadSeconds);
+    out << line;
+  }
   return out.str();
 }
 
@@ -81,6 +86,7 @@ SummaryValue profileSummary(const RunProfile& p) {
   members.emplace_back("neighbour_rebuilds", static_cast<double>(p.neighbourRebuilds), std::nullopt);
   members.emplace_back("flushes", static_cast<double>(p.flushes), std::nullopt);
   for (const ProfileStage& s : p.stages) members.emplace_back(s.key, s.seconds, std::nullopt);
+  members.emplace_back("output_thread_s", p.outputThreadSeconds, std::nullopt);
   return SummaryValue::object("profile", std::move(members));
 }
 

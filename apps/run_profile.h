@@ -51,6 +51,10 @@ struct RunProfile {
   int neighbourRebuilds = 0;  ///< DEM neighbour-list rebuilds
   int64_t flushes = 0;        ///< flushes of the result file
   std::vector<ProfileStage> stages;
+  /// The result file's own thread at work (--threads 2 or more; apps/output_h5.h), beside the
+  /// loop's thread: not a stage of the loop, whose output stages are then the hand-over and
+  /// the waits for that thread (unit: s; 0 without one).
+  double outputThreadSeconds = 0.0;
 };
 
 /// Gathers the stages from the DEM's, the coupling's, the writer's and the runner's timers.

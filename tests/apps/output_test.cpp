@@ -7,7 +7,10 @@
 #include "apps/output_h5.h"
 #include "apps/run_profile.h"
 
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <csignal>
 
 #include <gtest/gtest.h>
 
@@ -172,6 +175,72 @@ TEST(OutputH5, ZeroIntervalFlushesEveryAppendAndTheDestructorWritesTheRest) {
   EXPECT_EQ(readResultAttribute(path, "status"), "running");
 }
 
+// The writer's own thread (writeInBackground) writes what the caller's thread writes itself:
+// every dataset the same, value for value, across several blocks of rows; flushes as many; and
+// after flush() everything appended is in the file while the writer is still open.
+TEST(OutputH5, TheWritersThreadWritesTheSameFile) {
+  const ScratchDir scratch("agridem_output_h5_thread");
+  const int n = static_cast<int>(2 * kSeriesBufferRows + 17);
+  const std::string inline_ = (scratch.path() / "inline.h5").string(), thread = (scratch.path() / "thread.h5").string();
+  for (const std::string& path : {inline_, thread}) {
+    ResultWriter w(path, smallLayout(), true, true, 3600.0);
+    if (path == thread) w.writeInBackground();
+    for (int i = 0; i < n; ++i) {
+      w.appendSeries(row(1e-3 * i));
+      if (i % 100 == 0) w.appendFrame(frame(1e-3 * i));
+      if (i == 700) {
+        w.flush();  // on disk now, the writer still open
+        EXPECT_EQ(readResultSeries(path, "/series/time").size(), 701u) << path;
+        EXPECT_EQ(readResultSeries(path, "/frames/time").size(), 8u) << path;
+      }
+    }
+    EXPECT_EQ(w.seriesCount(), n);
+    EXPECT_EQ(w.frameCount(), (n + 99) / 100);
+    w.setStatus("completed");
+    EXPECT_EQ(w.flushCount(), 3) << path;  // creation, flush(), setStatus()
+    const WriterProfile p = w.profile();
+    EXPECT_EQ(p.background > 0.0, path == thread) << path;
+  }
+  for (const char* dataset : {"/series/time", "/series/steps", "/series/bonds_broken", "/series/energy/kinetic",
+                              "/series/energy/residual", "/series/bodies/floor/force", "/series/bodies/floor/orientation",
+                              "/frames/time", "/frames/particle_position", "/frames/bond_break_time", "/frames/bodies/floor"}) {
+    const std::vector<double> a = readResultSeries(inline_, dataset), b = readResultSeries(thread, dataset);
+    ASSERT_EQ(a.size(), b.size()) << dataset;
+    ASSERT_FALSE(a.empty()) << dataset;
+    for (size_t i = 0; i < a.size(); ++i)
+      ASSERT_TRUE(a[i] == b[i] || (std::isnan(a[i]) && std::isnan(b[i]))) << dataset << " [" << i << "]";
+  }
+  EXPECT_EQ(readResultAttribute(thread, "status"), "completed");
+}
+
+// A write that fails on the writer's thread (the file may grow no further: EFBIG, as a full
+// disk gives ENOSPC) reaches the caller at a later call as the same OutputError, with the
+// system's reason; the call after it (the run's "failed" status) is tried again.
+TEST(OutputH5, AnErrorOfTheWritersThreadReachesTheCaller) {
+  const ScratchDir scratch("agridem_output_h5_thread_error");
+  const std::string path = (scratch.path() / "r.h5").string();
+  ResultWriter w(path, smallLayout(), true, true, 3600.0);
+  w.writeInBackground();
+  rlimit before{};
+  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
+  const auto restore = [&before] { setrlimit(RLIMIT_FSIZE, &before); };
+  signal(SIGXFSZ, SIG_IGN);
+  const rlimit small{static_cast<rlim_t>(fs::file_size(path)) + 4096, before.rlim_max};
+  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
+  std::string message;
+  try {
+    for (int i = 0; i < 2000 && message.empty(); ++i) w.appendFrame(frame(1e-3 * i));
+    w.flush();
+  } catch (const OutputError& e) {
+    message = e.what();
+  }
+  restore();
+  EXPECT_NE(message.find(path + ": cannot write a frame"), std::string::npos) << message;
+  EXPECT_NE(message.find("File too large"), std::string::npos) << message;
+  EXPECT_NO_THROW(w.setStatus("failed: " + message));
+  EXPECT_EQ(readResultAttribute(path, "status"), "failed: " + message);
+}
+
 TEST(OutputH5, NegativeFlushIntervalIsAnOutputError) {
   const ScratchDir scratch("agridem_output_h5_bad_interval");
   const fs::path& dir = scratch.path();
@@ -269,9 +338,20 @@ TEST(RunProfile, StagesAddUpToTheLoop) {
   const SummaryValue v = profileSummary(p);
   EXPECT_TRUE(v.isObject);
   EXPECT_EQ(v.key, "profile");
-  ASSERT_EQ(v.members.size(), 4 + p.stages.size());
+  ASSERT_EQ(v.members.size(), 5 + p.stages.size());
   EXPECT_EQ(v.members[0].key, "loop_s");
-  EXPECT_EQ(v.members.back().key, "other_s");
+  EXPECT_EQ(v.members[v.members.size() - 2].key, "other_s");
+  EXPECT_EQ(v.members.back().key, "output_thread_s");  // beside the loop, not one of its stages
+  EXPECT_EQ(table.find("own thread"), std::string::npos) << table;
+  // With the result file's own thread: its time is told apart, and the stages still add up.
+  w.background = 0.03;
+  const RunProfile q = collectProfile(d, c, w, t, 1.0, 4000);
+  double qsum = 0.0;
+  for (const ProfileStage& stage : q.stages) qsum += stage.seconds;
+  EXPECT_NEAR(qsum, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(q.outputThreadSeconds, 0.03);
+  EXPECT_NE(formatProfile(q).find("(the result file's own thread wrote for 0.0300 s beside the loop)"), std::string::npos)
+      << formatProfile(q);
 }
 
 }  // namespace

@@ -222,8 +222,10 @@ TEST(OutputFolder, ASecondCtrlCLeavesNoTemporaryFile) {
   EXPECT_NO_THROW(readResultAttribute((out / "demo_settle.h5").string(), "status"));
 }
 
-TEST(Status, AWriteErrorGivesTheSystemsReasonAndTheSummarySaysFailed) {
-  const ScratchDir scratch("agridem_rel_full");
+// `threads`: 1 writes the file on the step loop's thread, 2 on the writer's own thread
+// (apps/output_h5.h, writeInBackground), whose error reaches the run at its next call.
+void expectAWriteErrorGivesTheSystemsReason(const char* threads) {
+  const ScratchDir scratch(std::string("agridem_rel_full_") + threads);
   const fs::path out = scratch.path() / "out";
   // The settling demo with a frame (about 40 kB) every 0.1 ms. Files may grow to 512 kB (the
   // result file reaches that after some 12 frames); a write past it fails with EFBIG, as a
@@ -252,7 +254,8 @@ TEST(Status, AWriteErrorGivesTheSystemsReasonAndTheSummarySaysFailed) {
     signal(SIGXFSZ, SIG_IGN);
     const rlimit limit{1 << 19, 1 << 19};
     setrlimit(RLIMIT_FSIZE, &limit);
-    execl(kCli.c_str(), kCli.c_str(), "run", scenario.c_str(), "-o", out.c_str(), "-q", static_cast<char*>(nullptr));
+    execl(kCli.c_str(), kCli.c_str(), "run", scenario.c_str(), "-o", out.c_str(), "-q", "--threads", threads,
+          static_cast<char*>(nullptr));
     _exit(127);
   }
   EXPECT_EQ(exitCodeOf(pid), kExitOutput);
@@ -263,6 +266,10 @@ TEST(Status, AWriteErrorGivesTheSystemsReasonAndTheSummarySaysFailed) {
   EXPECT_NE(status.find("File too large"), std::string::npos) << status;
   EXPECT_TRUE(leftovers(out).empty());
 }
+
+TEST(Status, AWriteErrorGivesTheSystemsReasonAndTheSummarySaysFailed) { expectAWriteErrorGivesTheSystemsReason("1"); }
+
+TEST(Status, AWriteErrorOfTheWritersThreadGivesTheSystemsReason) { expectAWriteErrorGivesTheSystemsReason("2"); }
 
 TEST(Status, AnIndexThatCannotBeWrittenMakesTheRunFailed) {
   const ScratchDir scratch("agridem_rel_xdmf");
