@@ -116,7 +116,8 @@ void finishRun(RunState& run) {
   s.push_back({"wall_damping_mass", std::nullopt, def.solver.wallDampingBodyMass ? "body" : "infinite"});
   addTestFigures(run, s);
   const RunProfile profile =
-      collectProfile(world.profile(), run.sim->profile(), run.writer->profile(), run.timers, run.loopSeconds, report.steps);
+      collectProfile(world.profile(), run.sim->profile(), run.writer->profile(), run.timers, run.loopSeconds,
+                     report.steps - run.loopStartStep);  // this loop's steps: a resume's own
   s.push_back(profileSummary(profile));
   if (!def.overrides.empty()) s.push_back(overridesSummary(def.overrides));  // agridem --set
   if (run.options.printProfile) run.log << formatProfile(profile);

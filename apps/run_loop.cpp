@@ -161,6 +161,7 @@ void runStepLoop(RunState& run) {
   std::optional<ProgressReporter> progress;
   if (!run.options.quiet) progress.emplace(run.log, run.options.progressOnTerminal, expectedEnd(run));
   const auto wallStart = std::chrono::steady_clock::now();
+  run.loopStartStep = world.stepCount();
   if (progress) progress->start(sim.time(), bondsBroken(world));
   try {
     stepUntilTheEnd(run, progress ? &*progress : nullptr, wallStart);

@@ -101,6 +101,7 @@ struct RunState {
   Measurements measured;
   LoopTimers timers;
   double loopSeconds = 0.0;         ///< wall-clock time of the step loop (unit: s)
+  int64_t loopStartStep = 0;        ///< the DEM's step count where the loop began (a resume's: its checkpoint's)
 
   // The outcome: the status (summary.json, the result file) and the report. Set only through
   // the status rules below.

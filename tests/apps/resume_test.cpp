@@ -181,6 +181,12 @@ TEST_F(Resume, StoppedAtStepsAndResumedTwiceEndsBitIdentical) {
   r = agridem({"resume", b.string(), "--steps", "900", "--threads", "1", "-q"});
   ASSERT_EQ(r.exitCode, kExitOk) << r.output;
   EXPECT_NE(r.output.find("resumed from " + (b / kCheckpointFileName).string()), std::string::npos) << r.output;
+  // The profile is of this leg's steps (summary `steps` counts the run's, 1600).
+  {
+    const std::string json = readText(b / "summary.json");
+    EXPECT_EQ(agridem_test::summaryNumber(json, "steps"), 1600.0) << json;
+    EXPECT_EQ(agridem_test::summaryNumber(json, "dem_steps"), 900.0) << json;
+  }
   // The last leg on the run's thread count again (summary.json's `threads` says the last one's).
   r = agridem({"resume", b.string(), "--threads", "2", "-q"});
   ASSERT_EQ(r.exitCode, kExitOk) << r.output;
