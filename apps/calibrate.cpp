@@ -81,53 +81,86 @@ double squaredError(double got, double want) {
 bool calibrateBuilt() { return true; }
 
 double studyObjective(const StudyDef& study, const CaseResult& r, const std::string& caseDir) {
+  return studyObjective(study, std::vector<CaseResult>{r}, std::vector<std::string>{caseDir});
+}
+
+double studyObjective(const StudyDef& study, const std::vector<CaseResult>& replicates,
+                      const std::vector<std::string>& caseDirs) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const size_t n = replicates.size();
   double sum = 0.0, weights = 0.0;
-  std::vector<std::string> header;
-  std::vector<std::vector<double>> rows;
-  bool curveRead = false;
+  std::vector<std::vector<std::string>> headers(n);
+  std::vector<std::vector<std::vector<double>>> curves(n);
+  std::vector<bool> curveRead(n, false);
   for (const TargetSpec& t : study.targets) {
     weights += t.weight;
     if (!t.isCurve) {
+      // The replicates' mean figure; missing when one of them is.
       const size_t i = static_cast<size_t>(std::find(study.outputs.begin(), study.outputs.end(), t.output) - study.outputs.begin());
-      const std::optional<double> got = i < r.outputs.size() ? r.outputs[i] : std::nullopt;
-      sum += t.weight * squaredError(got.value_or(std::numeric_limits<double>::quiet_NaN()), t.value);
+      double mean = n > 0 ? 0.0 : nan;
+      for (const CaseResult& r : replicates) {
+        const std::optional<double> got = i < r.outputs.size() ? r.outputs[i] : std::nullopt;
+        mean += got.value_or(nan) / static_cast<double>(n);
+      }
+      sum += t.weight * squaredError(mean, t.value);
       continue;
     }
-    if (!curveRead) curveRead = readRunCurve(caseDir, header, rows);
-    const auto xi = std::find(header.begin(), header.end(), t.xColumn);
-    const auto yi = std::find(header.begin(), header.end(), t.output);
     double curve = 0.0;
-    for (const auto& [x, y] : t.measured) {
-      const double got = xi == header.end() || yi == header.end()
-                             ? std::numeric_limits<double>::quiet_NaN()
-                             : interpolate(rows, static_cast<size_t>(xi - header.begin()), static_cast<size_t>(yi - header.begin()), x);
-      curve += squaredError(got, y);
+    for (size_t k = 0; k < n; ++k) {
+      if (!curveRead[k]) curveRead[k] = readRunCurve(caseDirs[k], headers[k], curves[k]);
+      const auto xi = std::find(headers[k].begin(), headers[k].end(), t.xColumn);
+      const auto yi = std::find(headers[k].begin(), headers[k].end(), t.output);
+      for (const auto& [x, y] : t.measured) {
+        const double got = xi == headers[k].end() || yi == headers[k].end()
+                               ? nan
+                               : interpolate(curves[k], static_cast<size_t>(xi - headers[k].begin()),
+                                             static_cast<size_t>(yi - headers[k].begin()), x);
+        curve += squaredError(got, y);
+      }
     }
-    sum += t.weight * curve / static_cast<double>(std::max<size_t>(t.measured.size(), 1));
+    sum += t.weight * curve / static_cast<double>(std::max<size_t>(t.measured.size() * n, 1));
   }
   return weights > 0.0 ? sum / weights : 0.0;
 }
 
 int runCalibrate(const StudyDef& study, CaseExecutor& executor, const StudyRunOptions& options) {
   std::ostream& log = options.log ? *options.log : std::cerr;
-  const size_t dims = study.vary.size();
+  // The searched ranges, then the replicate keys' combinations (run at every point).
+  const size_t dims = study.vary.size() - static_cast<size_t>(study.replicateKeys);
   const int budget = study.calibrate.maxEvaluations;
-  // The corners of the box first: a bound the scenario rejects is found before anything runs.
+  std::vector<CaseValues> replicates{CaseValues{}};
+  if (study.replicateKeys > 0) {
+    StudyDef listed = study;
+    listed.vary.erase(listed.vary.begin(), listed.vary.begin() + static_cast<std::ptrdiff_t>(dims));
+    listed.design = DesignSpec{};  // every combination
+    replicates = designCases(listed);
+  }
+  const int perPoint = static_cast<int>(replicates.size());
+  // The corners of the box first (each with every replicate): a bound or a replicate value the
+  // scenario rejects is found before anything runs.
   {
-    std::vector<CaseValues> corners(2);
-    for (const VaryKey& k : study.vary) {
-      corners[0].push_back(rangeCaseValue(k, k.from));
-      corners[1].push_back(rangeCaseValue(k, k.to));
-    }
+    std::vector<CaseValues> corners;
+    for (const CaseValues& rep : replicates)
+      for (const bool upper : {false, true}) {
+        CaseValues c;
+        for (size_t k = 0; k < dims; ++k) c.push_back(rangeCaseValue(study.vary[k], upper ? study.vary[k].to : study.vary[k].from));
+        c.insert(c.end(), rep.begin(), rep.end());
+        corners.push_back(c);
+      }
     validateCases(study, corners);
   }
+  // best.yaml names the searched keys only (the replicates are the model's spread, not a fit).
+  StudyDef searched = study;
+  searched.vary.resize(dims);
+  searched.replicateKeys = 0;
   std::error_code ec;
   fs::create_directories(fs::path(options.outputDir) / "cases", ec);
   if (ec) throw OutputError(options.outputDir + ": cannot create the output folder: " + ec.message());
 
   std::vector<CaseResult> rows;
   std::map<std::vector<double>, double> seen;  // unit coordinates -> objective
-  int evaluations = 0;
+  int evaluations = 0;  // points evaluated, each `perPoint` cases
+  int cases = 0;
   double best = std::numeric_limits<double>::infinity();
   CaseValues bestValues;
   std::ostringstream convergence;
@@ -138,56 +171,87 @@ int runCalibrate(const StudyDef& study, CaseExecutor& executor, const StudyRunOp
     for (size_t k = 0; k < dims; ++k) v.push_back(rangeCaseValue(study.vary[k], rangeValue(study.vary[k], std::clamp(u[k], 0.0, 1.0))));
     return v;
   };
-  auto record = [&](CaseResult& r, const std::string& caseDir) {
-    r.objective = studyObjective(study, r, caseDir);
-    if (*r.objective < best) {
-      best = *r.objective;
-      bestValues = r.values;
+  // One point's cases (its replicates, in order) done: its objective, on every one of its rows.
+  auto record = [&](std::vector<CaseResult>& reps, const std::vector<std::string>& caseDirs, int evaluation) {
+    const double objective = studyObjective(study, reps, caseDirs);
+    const CaseValues values(reps.front().values.begin(), reps.front().values.begin() + static_cast<std::ptrdiff_t>(dims));
+    if (objective < best) {
+      best = objective;
+      bestValues = values;
+      std::string cases_ = "case " + std::to_string(reps.front().number);
+      if (reps.size() > 1) cases_ = "cases " + std::to_string(reps.front().number) + "-" + std::to_string(reps.back().number) + ", their mean";
       writeAtomically(fs::path(options.outputDir) / "best.yaml",
-                      "# The best parameters of " + study.file + " (case " + std::to_string(r.number) +
-                          ", weighted mean squared\n# relative error " + formatNumber(best) +
-                          "); include this file after " + study.scenarioPath + ".\n" + caseFragmentText(study, r.values));
+                      "# The best parameters of " + study.file + " (" + cases_ + ", weighted mean squared\n# relative error " +
+                          formatNumber(best) + "); include this file after " + study.scenarioPath + ".\n" +
+                          caseFragmentText(searched, values));
     }
-    convergence << r.number << "," << formatNumber(*r.objective) << "," << formatNumber(best) << ","
+    convergence << evaluation << "," << formatNumber(objective) << "," << formatNumber(best) << ","
                 << formatNumber(std::sqrt(best)) << "\n";
     writeAtomically(fs::path(options.outputDir) / "convergence.csv", convergence.str());
-    rows.push_back(r);
+    std::string statuses;
+    for (CaseResult& r : reps) {
+      r.objective = objective;
+      rows.push_back(r);
+      if (statuses.find(r.status) == std::string::npos) statuses += (statuses.empty() ? "" : ", ") + r.status;
+    }
     writeResults(study, options.outputDir, rows, true);
-    if (!options.quiet)
-      log << "evaluation " << r.number << ": objective " << formatNumber(*r.objective) << " (" << r.status << ")\n";
+    if (!options.quiet) {
+      log << "evaluation " << evaluation << ": objective " << formatNumber(objective) << " (" << statuses;
+      if (reps.size() > 1) log << "; the mean of cases " << reps.front().number << "-" << reps.back().number;
+      log << ")\n";
+    }
   };
-  // Runs a batch of points at once (the executor's slots); returns their objectives.
+  // Runs a batch of points at once, every replicate of each (the executor's slots); returns
+  // their objectives.
   auto evaluate = [&](const std::vector<std::vector<double>>& points) {
     std::vector<double> out(points.size(), std::numeric_limits<double>::quiet_NaN());
     std::vector<CaseJob> jobs;
     std::vector<CaseValues> values;
-    std::vector<size_t> index;
+    std::vector<size_t> pointOfJob;  // index into points
+    std::map<size_t, int> evaluationOf;
     for (size_t i = 0; i < points.size(); ++i) {
       if (const auto it = seen.find(points[i]); it != seen.end()) {
         out[i] = it->second;
         continue;
       }
       if (evaluations >= budget) break;
-      values.push_back(valuesAt(points[i]));
-      const PreparedCase p = prepareCase(study, values.back(), ++evaluations, budget, options.outputDir);
-      jobs.push_back(p.job);
-      index.push_back(i);
+      evaluationOf[i] = ++evaluations;
+      for (const CaseValues& rep : replicates) {
+        values.push_back(valuesAt(points[i]));
+        values.back().insert(values.back().end(), rep.begin(), rep.end());
+        const PreparedCase p = prepareCase(study, values.back(), ++cases, budget * perPoint, options.outputDir);
+        jobs.push_back(p.job);
+        pointOfJob.push_back(i);
+      }
     }
+    std::map<size_t, std::vector<std::pair<size_t, CaseResult>>> donePerPoint;  // job index, result
     executor.run(jobs, [&](const CaseOutcome& o) {
       const size_t j = static_cast<size_t>(std::find_if(jobs.begin(), jobs.end(), [&o](const CaseJob& c) {
                                              return c.number == o.number;
                                            }) - jobs.begin());
-      CaseResult r = finishCase(study, jobs[j], values[j], o);
-      record(r, jobs[j].caseDir);
-      out[index[j]] = *r.objective;
-      seen[points[index[j]]] = *r.objective;
+      const size_t i = pointOfJob[j];
+      auto& done = donePerPoint[i];
+      done.emplace_back(j, finishCase(study, jobs[j], values[j], o));
+      if (static_cast<int>(done.size()) < perPoint) return;
+      std::sort(done.begin(), done.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      std::vector<CaseResult> reps;
+      std::vector<std::string> dirs;
+      for (auto& [job, r] : done) {
+        reps.push_back(r);
+        dirs.push_back(jobs[job].caseDir);
+      }
+      record(reps, dirs, evaluationOf[i]);
+      out[i] = *reps.front().objective;
+      seen[points[i]] = out[i];
     });
     return out;
   };
 
   log << study.file << ": calibrating " << dims << " key" << (dims == 1 ? "" : "s") << " against "
       << study.targets.size() << " target" << (study.targets.size() == 1 ? "" : "s") << " on " << executor.describe()
-      << "; at most " << budget << " evaluations\n";
+      << "; at most " << budget << " evaluations";
+  if (perPoint > 1) log << ", each the mean of " << perPoint << " replicates (cases)";
+  log << "\n";
 
   // 1. The start: the keys' `start` values if all have one, then a Latin hypercube run at once;
   // the best point starts the local search.

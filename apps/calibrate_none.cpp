@@ -17,4 +17,8 @@ double studyObjective(const StudyDef&, const CaseResult&, const std::string&) {
   throw std::runtime_error("this agridem was built without NLopt: no calibration objective");
 }
 
+double studyObjective(const StudyDef&, const std::vector<CaseResult>&, const std::vector<std::string>&) {
+  throw std::runtime_error("this agridem was built without NLopt: no calibration objective");
+}
+
 }  // namespace app

@@ -298,9 +298,11 @@ StudyDef loadStudy(const std::string& path, bool forCalibration) {
   const YamlNode* outputs = root.get("outputs");
   const YamlNode* targets = forCalibration ? root.map("targets", true) : nullptr;
   const YamlNode* calibrate = forCalibration ? root.map("calibrate", false) : nullptr;
+  const YamlNode* replicates = forCalibration ? root.map("replicates", false) : nullptr;
   if (!forCalibration) {
     root.get("targets");    // read by agridem calibrate: a sweep of a calibration file is fine
     root.get("calibrate");
+    root.get("replicates");
   }
   root.finish();
   if (!problems.list.empty()) throw ScenarioError(problems.list);
@@ -316,6 +318,21 @@ StudyDef loadStudy(const std::string& path, bool forCalibration) {
   s.baseTree = loadYamlDocument(s.scenarioPath, errors).root;
 
   parseVary(vary, s, problems, forCalibration);
+  if (replicates != nullptr) {
+    // Lists of values, as a sweep's; after the searched ranges in `vary`.
+    const size_t searched = s.vary.size();
+    StudyDef listed;
+    parseVary(replicates, listed, problems, false);
+    for (VaryKey& k : listed.vary) {
+      for (const VaryKey& v : s.vary)
+        if (v.path == k.path)
+          problems.add(*replicates->find(k.path), "replicates." + k.path, "is also a searched key of `vary`: give it in one place");
+      if (k.isRange)
+        problems.add(*replicates->find(k.path), "replicates." + k.path, "must be a list of values [a, b, ...], run at every point");
+      s.vary.push_back(k);
+    }
+    s.replicateKeys = static_cast<int>(s.vary.size() - searched);
+  }
   if (design != nullptr) {
     MapReader r(*design, "design", problems);
     const std::string kind = r.choice("kind", {"grid", "latin_hypercube"}, true).value_or("grid");

@@ -71,6 +71,11 @@ struct StudyDef {
   std::vector<std::string> outputs;  ///< summary keys in the table
   std::vector<TargetSpec> targets;   ///< calibrate only
   CalibrateSpec calibrate;
+  /// calibrate only: list keys (`replicates:`) run at every point the search asks for, every
+  /// combination of their values (e.g. specimen.layout_seed: [0, 1, 2, 3]); the point's
+  /// objective is that of the replicates' mean. They are the last entries of `vary` (so the
+  /// table, the case files and the plots show them), after the searched ranges.
+  int replicateKeys = 0;
   TestKind testKind = TestKind::None;  ///< of the base scenario
   YamlNode baseTree;                 ///< the base scenario's merged tree (includes applied)
 };

@@ -38,6 +38,11 @@ bool calibrateBuilt();
 /// (summary figures from `r.outputs`, curves from the case's curve CSV in `caseDir`); a target
 /// the case did not reach counts as a relative error of 100 % ... 1000 %: kMissingError.
 double studyObjective(const StudyDef& study, const CaseResult& r, const std::string& caseDir);
+/// The same for the replicates of one point (StudyDef::replicateKeys): a summary target is
+/// compared with the mean of the replicates' figures (missing when one of them misses it), a
+/// curve target gives the mean of the replicates' curve errors. `caseDirs` by replicate.
+double studyObjective(const StudyDef& study, const std::vector<CaseResult>& replicates,
+                      const std::vector<std::string>& caseDirs);
 inline constexpr double kMissingError = 10.0;
 
 /// cases/<n> with n zero-padded to the width of the largest case number.

@@ -24,6 +24,7 @@
 #include "apps/output_h5.h"
 #include "apps/runner.h"
 #include "apps/scenario_yaml.h"
+#include "tests/apps/scratch_dir.h"
 
 namespace app {
 namespace {
@@ -297,6 +298,63 @@ TEST(Calibrate, RecoversTheDensityOfAMeasuredPeakForce) {
   EXPECT_LE(rows.size() - 1, 30u);
   EXPECT_TRUE(fs::exists(out / "run/convergence.csv"));
   EXPECT_TRUE(fs::exists(out / "run/plots/convergence.svg"));
+}
+
+// Replicates: every point the search asks for is run at each value of the replicate key (here
+// two impact speeds), and the target is the mean of their peak forces. The density that gives
+// the mean of Hertz's forces at 0.5 and 2 m/s is found; a fit to either speed alone would give
+// another (F ~ rho^(3/5) v^(6/5)).
+TEST(Calibrate, ReplicatesFitTheMeanOfTheirCases) {
+  const fs::path out = freshDir("agridem_calibrate_replicates");
+  fs::create_directories(out);
+  const double target = 0.5 * (hertzPeakForce(1900.0, 0.5) + hertzPeakForce(1900.0, 2.0));
+  std::ostringstream study;
+  study << std::setprecision(17) << "scenario: " << kStudies << "/hertz_impact.yaml\n"
+        << "vary:\n  materials.ball.density: {from: 500 kg/m^3, to: 5000 kg/m^3, scale: log, start: 900 kg/m^3}\n"
+        << "replicates:\n  specimen.particles[0].velocity[2]: [-0.5 m/s, -2 m/s]\n"
+        << "targets:\n  peak_force_N: {value: " << target << " N}\n"
+        << "outputs: [peak_force_N]\n"
+        << "calibrate: {start_samples: 0, max_evaluations: 30, tolerance: 2e-4}\n";
+  std::ofstream(out / "study.yaml") << study.str();
+  const Result r = runCommand(kCli + " calibrate " + (out / "study.yaml").string() + " -o " + (out / "run").string() +
+                              " --jobs 2");
+  ASSERT_EQ(r.exitCode, kExitOk) << r.output;
+  EXPECT_NE(r.output.find("each the mean of 2 replicates"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("stopped: tolerance reached"), std::string::npos) << r.output;
+  std::ofstream(out / "fitted.yaml") << "include: [" << kStudies << "/hertz_impact.yaml, run/best.yaml]\n";
+  const ScenarioDef fitted = loadScenario((out / "fitted.yaml").string());
+  EXPECT_NEAR(fitted.materials[static_cast<size_t>(fitted.materialIndex("ball"))].density / 1900.0, 1.0, 5e-4) << r.output;
+  // best.yaml holds the searched key only: the speeds stay the base scenario's.
+  const std::string bestText = agridem_test::readText(out / "run/best.yaml");
+  EXPECT_EQ(bestText.find("velocity"), std::string::npos) << bestText;
+  // Two cases an evaluation, in pairs, each pair with one objective; one convergence row an evaluation.
+  const auto rows = readCsv(out / "run/results.csv");
+  ASSERT_GE(rows.size(), 5u);
+  const size_t speed = column(rows[0], "specimen.particles[0].velocity[2] [m/s]"), objective = column(rows[0], "objective");
+  ASSERT_EQ((rows.size() - 1) % 2, 0u);
+  for (size_t i = 1; i + 1 < rows.size(); i += 2) {
+    EXPECT_EQ(std::stod(rows[i][speed]), -0.5) << i;
+    EXPECT_EQ(std::stod(rows[i + 1][speed]), -2.0) << i;
+    EXPECT_EQ(rows[i][objective], rows[i + 1][objective]) << i;
+  }
+  EXPECT_EQ(readCsv(out / "run/convergence.csv").size() - 1, (rows.size() - 1) / 2);
+}
+
+TEST(Calibrate, AReplicateKeyMustBeAListAndNotASearchedKey) {
+  const fs::path out = freshDir("agridem_calibrate_replicates_bad");
+  fs::create_directories(out);
+  std::ofstream(out / "study.yaml") << "scenario: " << kStudies << "/hertz_impact.yaml\n"
+                                    << "vary:\n  materials.ball.density: {from: 500 kg/m^3, to: 5000 kg/m^3}\n"
+                                    << "replicates:\n  materials.ball.density: [1000 kg/m^3]\n"
+                                    << "  specimen.particles[0].velocity[2]: {from: -2 m/s, to: -1 m/s}\n"
+                                    << "targets:\n  peak_force_N: {value: 1.5 N}\n";
+  const Result r = runCommand(kCli + " calibrate " + (out / "study.yaml").string() + " -o " + (out / "run").string() + " -q");
+  EXPECT_EQ(r.exitCode, kExitInvalidInput) << r.output;
+  EXPECT_NE(r.output.find("study.yaml:5: replicates.materials.ball.density"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("is also a searched key of `vary`"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("study.yaml:6: replicates.specimen.particles[0].velocity[2]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("must be a list of values"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out / "run" / "results.csv"));
 }
 
 TEST(Calibrate, CtrlCKeepsTheBestSoFar) {
