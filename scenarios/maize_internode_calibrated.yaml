@@ -1,14 +1,18 @@
 # The maize internode of scenarios/maize_internode.yaml (the study's Tables 1-6) with a
-# calibrated set (docs/validation.md, "A calibrated set"): the same keys, and three changes,
+# calibrated set (docs/validation.md §5, "A calibrated set"): the same keys, and three changes,
 # each marked "calibrated" below:
-#   - the internode by the tissue rule at r = 1.71749 mm (2/3 of the study's radius: the first
-#     radius at which two blades differ by more than the layouts' spread, docs/validation.md §4);
+#   - the internode by the tissue rule at r = 0.85874 mm (1/3 of the study's radius: the first
+#     radius at which the serrated plate and the study's wedge differ by more than three spreads
+#     of the particle layouts, and where the cut has converged within that spread,
+#     docs/validation.md §4-5);
 #   - the pith axial strengths x 0.01 (a reading, not fitted: a strain at break of 3 % against
 #     E = 10 MPa instead of Table 5's 300 %; docs/validation.md §1, "The pith, read five ways");
 #   - the bark bonds' strengths (bark_axial, bark_tangential) x F, F fitted with agridem
 #     calibrate to the study's measured cutting work, 17.57 J (cutting_work_trapezoid_J of
-#     scenarios/charpy_cutting_calibrated.yaml, 10 ms):
-#       agridem calibrate studies/calibrate_cut.yaml -o results/calibrate_cut --jobs 1
+#     scenarios/charpy_cutting_calibrated.yaml, 10 ms), as the mean of the particle layouts
+#     (specimen.layout_seed) 0-3:
+#       agridem calibrate studies/calibrate_cut.yaml -o results/calibrate_cut --jobs 2
+#     One layout's cut lies up to 11 % from that mean (15.66-19.34 J).
 # Included by scenarios/*_calibrated.yaml; a test scenario switches sets by the file it
 # includes (maize_internode.yaml: the tables as read).
 
@@ -32,7 +36,7 @@ specimen:
   length: 120.63 mm
   real_mass: 42.52 g
   # Table 2: one sphere radius for every sphere; bark P1/P2 are two-sphere clumps.
-  sphere_radius: 1.71749 mm      # calibrated: 2/3 of Table 2's 2.57623 mm, laid by the tissue rule
+  sphere_radius: 0.85874 mm      # calibrated: 1/3 of Table 2's 2.57623 mm, laid by the tissue rule
   resolution_rule: tissue        # calibrated: the tissue's areas, EI, mass and strengths at any r (docs/specimen.md)
   clump_spacing: 0 mm            # choice: centre spacing of a clump's two spheres = r (0: r)
   bark_columns: 0                # choice: as many as fit around each ring
@@ -43,8 +47,8 @@ specimen:
 
 bonds:
   model: timoshenko              # Brown, Chen & Ooi (2014); "parallel" for EDEM's parallel bond
-  # calibrated: the bark bonds' three strengths times this factor (fitted, see the header).
-  strength_scale: {factor: 5.030047246355779, types: [bark_axial, bark_tangential]}
+  # calibrated: the bark bonds' three strengths times this factor (fitted over layouts 0-3, see the header).
+  strength_scale: {factor: 5.345000000000001, types: [bark_axial, bark_tangential]}
 
 bond_types:
   # Tables 4-6: Timoshenko-beam bonds, by the particle types of their ends (model.md §5).

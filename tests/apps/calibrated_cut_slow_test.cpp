@@ -1,8 +1,8 @@
 // The calibrated set's cut (docs/validation.md, "A calibrated set"): scenarios/charpy_cutting_calibrated.yaml
-// run for its whole 10 ms (r = 1.71749 mm, 5099 steps) must give the study's measured cutting
-// work, 17.57 J (model.md §7, mean of 5 cuts), within 5 %, the target the bark strength factor
-// was fitted to (studies/calibrate_cut.yaml). Labelled `slow`: about 15 s on one core of a
-// loaded 2-core machine.
+// run for its whole 10 ms (r = 0.85874 mm, 12 100 steps) at the four particle layouts the bark
+// strength factor was fitted over (studies/calibrate_cut.yaml, replicates specimen.layout_seed
+// 0-3): their mean must give the study's measured cutting work, 17.57 J (model.md §7, mean of 5
+// cuts), within 5 %. Labelled `slow`: four cuts of 20-40 s on one core.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -27,23 +27,29 @@ const fs::path kScenarios = fs::path(AGRIDEM_SOURCE_DIR) / "scenarios";
 constexpr double kMeasuredCutJ = 17.57;
 
 TEST(CalibratedScenarioSlow, TheCalibratedCutMeetsTheMeasuredWorkWithinFivePercent) {
-  const ScenarioDef def = loadScenario((kScenarios / "charpy_cutting_calibrated.yaml").string());
-  RunOptions opt;
-  opt.outputDir = (fs::path(testing::TempDir()) / "agridem_calibrated_cut").string();
-  fs::remove_all(opt.outputDir);
-  opt.quiet = true;
-  opt.threads = 1;
-  std::ostringstream log;
-  opt.log = &log;
-  const RunReport r = runScenario(def, opt);
-  ASSERT_EQ(r.exitCode, kExitOk) << r.message << "\n" << log.str();
-  const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
-  const double work = summaryNumber(json, "cutting_work_trapezoid_J");
-  EXPECT_NEAR(work, kMeasuredCutJ, 0.05 * kMeasuredCutJ) << json;
-  // The flywheel pays for it (model.md §8): its loss is the blade's work within issue 15's 0.1 %
-  // (measured: 16.81345 against 16.81335 J).
-  EXPECT_NEAR(summaryNumber(json, "flywheel_energy_loss_J"), summaryNumber(json, "blade_work_J"),
-              1e-3 * summaryNumber(json, "blade_work_J"));
+  double sum = 0.0;
+  const unsigned layouts = 4;
+  for (unsigned seed = 0; seed < layouts; ++seed) {
+    ScenarioDef def = loadScenario((kScenarios / "charpy_cutting_calibrated.yaml").string());
+    def.specimen.layoutSeed = seed;
+    RunOptions opt;
+    opt.outputDir = (fs::path(testing::TempDir()) / ("agridem_calibrated_cut_" + std::to_string(seed))).string();
+    fs::remove_all(opt.outputDir);
+    opt.quiet = true;
+    opt.threads = 1;
+    std::ostringstream log;
+    opt.log = &log;
+    const RunReport r = runScenario(def, opt);
+    ASSERT_EQ(r.exitCode, kExitOk) << r.message << "\n" << log.str();
+    const std::string json = readText(fs::path(opt.outputDir) / "summary.json");
+    sum += summaryNumber(json, "cutting_work_trapezoid_J");
+    // The flywheel pays for it (model.md §8): its loss is the blade's work within issue 15's 0.1 %.
+    EXPECT_NEAR(summaryNumber(json, "flywheel_energy_loss_J"), summaryNumber(json, "blade_work_J"),
+                1e-3 * summaryNumber(json, "blade_work_J"))
+        << "layout " << seed;
+    fs::remove_all(opt.outputDir);
+  }
+  EXPECT_NEAR(sum / layouts, kMeasuredCutJ, 0.05 * kMeasuredCutJ);
 }
 
 }  // namespace

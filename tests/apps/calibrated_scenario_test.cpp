@@ -40,7 +40,7 @@ TEST(CalibratedScenario, TheSetReachesTheBondTypesAndTheTablesStayAsRead) {
   const ScenarioDef calibrated = load("charpy_cutting_calibrated.yaml");
   EXPECT_EQ(calibrated.name, "charpy_cutting_calibrated");
   EXPECT_TRUE(calibrated.specimen.tissueRule);
-  EXPECT_DOUBLE_EQ(calibrated.specimen.sphereRadius, 1.71749e-3);
+  EXPECT_DOUBLE_EQ(calibrated.specimen.sphereRadius, 0.85874e-3);
   const double factor = calibrated.bonds.strengthScaleFactor;
   EXPECT_GT(factor, 1.0);  // fitted: the bark is stronger than Table 4 reads
   EXPECT_EQ(calibrated.bonds.strengthScaleTypes, (std::vector<std::string>{"bark_axial", "bark_tangential"}));
@@ -70,9 +70,9 @@ TEST(CalibratedScenario, TheSetReachesTheBondTypesAndTheTablesStayAsRead) {
     EXPECT_DOUBLE_EQ(tc[static_cast<size_t>(i)].maxTensileStress, ta[static_cast<size_t>(i)].maxTensileStress);
     EXPECT_DOUBLE_EQ(tc[static_cast<size_t>(i)].maxShearStress, ta[static_cast<size_t>(i)].maxShearStress);
   }
-  // The tissue rule's counts at 1.71749 mm (tests/apps/specimen_resolution_test.cpp).
-  EXPECT_EQ(c.sim.world.particles.size(), 965u);
-  EXPECT_EQ(c.sim.world.bonds.size(), 2887u);
+  // The tissue rule's counts at 0.85874 mm (docs/validation.md §4: 8678 particles, 29 763 bonds).
+  EXPECT_EQ(c.sim.world.particles.size(), 8678u);
+  EXPECT_EQ(c.sim.world.bonds.size(), 29763u);
 }
 
 TEST(CalibratedScenario, EachTestKeepsItsRigWithEitherSet) {
