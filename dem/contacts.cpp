@@ -246,15 +246,27 @@ template <bool Deferred>
 void generalPairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
   const double dt = s.dt;
   const bool allowAttractive = s.def.allowAttractiveNormalForce;
+  // Raw pointers: the stores to the loads and the totals cannot then make the compiler reload
+  // the arrays' addresses at every row and pair.
+  const int* pairStart = s.pairStart.data();
+  const int* pairOther = s.pairOther.data();
+  const Vec3* spherePos = s.spherePos.data();
+  const double* radius = s.radius.data();
   HertzMindlinResult r;
+  // Most rows are empty in a bonded specimen (its bonded pairs are not in the list: the
+  // Charpy cut has about 80 pairs in its 475 rows): a row's centre, radius and owner are
+  // loaded only when it has pairs, and its first pair is the last row's end.
+  int kBegin = pairStart[rowBegin];
   for (int i = rowBegin; i < rowEnd; ++i) {
-    const Vec3 pi = s.spherePos[i];
-    const double ri = s.radius[i];
+    const int kEnd = pairStart[i + 1];
+    if (kBegin == kEnd) continue;
+    const Vec3 pi = spherePos[i];
+    const double ri = radius[i];
     const int oi = s.owner[i];
-    for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
-      const int j = s.pairOther[k];
-      const Vec3 d = s.spherePos[j] - pi;
-      const double rj = s.radius[j];
+    for (int k = kBegin; k < kEnd; ++k) {
+      const int j = pairOther[k];
+      const Vec3 d = spherePos[j] - pi;
+      const double rj = radius[j];
       const double touch = ri + rj;
       const double dist2 = d.squaredNorm();
       if (dist2 >= touch * touch) {
@@ -286,6 +298,7 @@ void generalPairRows(WorldState& s, int rowBegin, int rowEnd, PairTotals& t) {
                     s.pairLoadHistory[k], t, Deferred ? &s.pairLoadRollingOnI[k] : nullptr,
                     Deferred ? &s.pairLoadRollingOnJ[k] : nullptr);
     }
+    kBegin = kEnd;
   }
 }
 
