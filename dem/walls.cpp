@@ -34,8 +34,8 @@ namespace {
 
 /// Closest point of p on triangle (a, b, c), with the feature it lies on (Ericson,
 /// Real-Time Collision Detection, 5.1.5). local: 0..2 vertex a, b, c; 0..2 edge ab, bc, ca.
-Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
-                            Feature& feature, int& local) {
+AGRIDEM_ALWAYS_INLINE Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c,
+                                                  Feature& feature, int& local) {
   const Vec3 ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
   if (d1 <= 0.0 && d2 <= 0.0) { feature = Feature::Vertex; local = 0; return a; }
@@ -68,7 +68,8 @@ Vec3 closestPointOnTriangle(const Vec3& p, const Vec3& a, const Vec3& b, const V
 /// The touched feature of `triangle` (or the plane) closest to p. With resolveFlat, a hit on
 /// a flat edge or vertex becomes a plane contact or no contact (file comment); without, it
 /// is the plain geometric closest point (for the broadphase).
-FeatureHit hitFeature(const WallState& wall, int wallIndex, int triangle, const Vec3& p, bool resolveFlat) {
+AGRIDEM_ALWAYS_INLINE FeatureHit hitFeature(const WallState& wall, int wallIndex, int triangle, const Vec3& p,
+                                            bool resolveFlat) {
   FeatureHit hit;
   hit.wall = wallIndex;
   hit.triangle = triangle;
@@ -108,6 +109,18 @@ FeatureHit hitFeature(const WallState& wall, int wallIndex, int triangle, const 
   }
   hit.distance2 = (p - hit.closest).squaredNorm();
   return hit;
+}
+
+/// The wall stage's narrowphase of one candidate: its hit (flat features resolved) appended to
+/// `hits` if it touches, distance^2 < radius2. Out of line and built for the baseline only (the
+/// wall stage's x86-64-v3 clone calls it), as hitFeature was: no FMA can then enter the closest
+/// point, whose bits are those of the broadphase's wallFeatureDistanceSquared; with hitFeature
+/// and the closest point inlined here, the candidate costs one call instead of two and no copy
+/// of a miss.
+[[gnu::noinline]] void addTouchingFeature(const WallState& wall, int wallIndex, int triangle, const Vec3& p,
+                                          double radius2, std::vector<FeatureHit>& hits) {
+  const FeatureHit hit = hitFeature(wall, wallIndex, triangle, p, true);
+  if (hit.distance2 < radius2) hits.push_back(hit);
 }
 
 bool triangleHasEdge(const WallState& wall, int triangle, int edgeId) {
@@ -247,8 +260,7 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
         const double h = (p - wall.vertices[wall.triangles[triangle][0]]).dot(wall.faceNormals[triangle]);
         if (h * h >= radius2) continue;
       }
-      FeatureHit hit = hitFeature(wall, wi, triangle, p, true);
-      if (hit.distance2 < radius2) hits.push_back(hit);
+      addTouchingFeature(wall, wi, triangle, p, radius2, hits);
     }
     if (hits.empty()) continue;
     if (hits.size() > 1) dropDuplicateFeatures(s, hits, p, radius);
@@ -273,7 +285,8 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
       } else {
         n = wall.planeNormal;
       }
-      WallContact contact;
+      // Built in its place in the chunk's list (a contact is 216 bytes: no copy of it).
+      WallContact& contact = out.contacts.emplace_back();
       contact.sphere = i;
       contact.wall = hit.wall;
       contact.overlap = radius - dist;
@@ -354,7 +367,6 @@ AGRIDEM_HOT_CLONES void wallContactsOfChunk(WorldState& s, int begin, int end, W
       tangentialElastic += r.tangentialElasticEnergy;
       maxStiffness = std::max(maxStiffness, r.normalStiffness * damping.inverseMass);
       if (contact.overlap > kMaxOverlapRatio * radius) maxOverlapRatio = std::max(maxOverlapRatio, contact.overlap / radius);
-      out.contacts.push_back(contact);
     }
   }
   out.normalElastic = normalElastic;
@@ -396,8 +408,11 @@ void computeWallForces(WorldState& s) {
   // The chunks' sums in chunk order.
   double maxStiffness = s.maxStiffnessPerMass, maxOverlapRatio = s.maxOverlapRatio;
   for (int c = 0; c < chunkCount; ++c) {
-    const WallChunk& out = s.wallChunks[c];
-    s.wallContacts.insert(s.wallContacts.end(), out.contacts.begin(), out.contacts.end());
+    WallChunk& out = s.wallChunks[c];
+    // The first chunk's list becomes the step's (swapped, not copied; the chunk reuses the
+    // other buffer), the others' are appended.
+    if (c == 0) s.wallContacts.swap(out.contacts);
+    else s.wallContacts.insert(s.wallContacts.end(), out.contacts.begin(), out.contacts.end());
     for (size_t w = 0; w < s.walls.size(); ++w) {
       WallWrench& total = s.walls[w].wrench;
       total.force += out.wrench[w].force;
