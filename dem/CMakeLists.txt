@@ -1,6 +1,7 @@
 # DEM core: particles, contacts, walls. Depends on Eigen only.
 add_library(agridem_dem
   world.cpp
+  step_status.cpp
   validate.cpp
   templates.cpp
   neighbor_grid.cpp

@@ -392,6 +392,7 @@ uint32_t World::step() {
     std::ostringstream detail;
     detail << "step " << s.stepCount << " (t = " << s.time << " s): a particle position or velocity is NaN or infinite";
     s.lastStatusDetail = detail.str();
+    s.lastStatusDetailPending = false;
     return kStepNonFinite;
   }
 
@@ -440,33 +441,22 @@ uint32_t World::step() {
   s.lastStatus = status;
   if (status == kStepOk) {
     s.lastStatusDetail.clear();
+    s.lastStatusDetailPending = false;
     return status;
   }
-  // The message is built only when a check fails (a stream costs about as much as a small
-  // world's contact stage).
-  std::ostringstream detail;
-  detail << "step " << s.stepCount << " (t = " << s.time << " s): ";
-  if (status & kStepTooLarge) {
-    detail << "time step " << s.dt << " s too large for the stiffest contact: dt*sqrt(k/m*) = "
-           << stepPerPeriod << " > " << kMaxStepTimesContactFrequency << " (use dt <= "
-           << kMaxStepTimesContactFrequency / std::sqrt(s.maxStiffnessPerMass) << " s); ";
-  }
-  if (status & kStepLargeOverlap) {
-    detail << "overlap of " << 100.0 * s.maxOverlapRatio
-           << " % of a sphere radius (limit " << 100.0 * kMaxOverlapRatio
-           << " %): particles pass through each other or a wall; ";
-  }
-  if (status & kStepNonFinite) {
-    detail << "a particle position or velocity is NaN or infinite; ";
-  }
-  s.lastStatusDetail = detail.str();
+  // The message is written only when asked for (World::statusMessage): its figures are kept.
+  s.lastStatusFigures = {status, s.stepCount, s.time, s.dt, stepPerPeriod, s.maxStiffnessPerMass, s.maxOverlapRatio};
+  s.lastStatusDetailPending = true;
   return status;
 }
 
 void World::setThreadCount(int threads) { m_state->threadCount = std::clamp(threads, 1, kMaxThreads); }
 int World::threadCount() const { return m_state->threadCount; }
 
-std::string World::statusMessage() const { return m_state->lastStatusDetail; }
+std::string World::statusMessage() const {
+  const WorldState& s = *m_state;
+  return s.lastStatusDetailPending ? statusDetailText(s.lastStatusFigures) : s.lastStatusDetail;
+}
 double World::time() const { return m_state->time; }
 double World::timeStep() const { return m_state->dt; }
 int64_t World::stepCount() const { return m_state->stepCount; }

@@ -274,6 +274,7 @@ void visitState(A& a, WorldState& s) {
   io(a, s.stepCount);
   ioList(a, s.warnings, "warnings");
   io(a, s.lastStatus);
+  settleStatusDetail(s);  // the text as the step would have written it (read: overwritten)
   io(a, s.lastStatusDetail);
 
   // Particles, and those the domain box took out (empty flags: no domain).

@@ -151,6 +151,21 @@ struct WorldState {
   std::vector<std::string> warnings;
   uint32_t lastStatus = kStepOk;
   std::string lastStatusDetail;
+  /// The figures of the last flagged step, from which its message is written only when asked
+  /// for (World::statusMessage, the checkpoint: settleStatusDetail); while lastStatusDetailPending,
+  /// lastStatusDetail is stale. A stream costs about 12 k instructions, and the Charpy cut flags
+  /// most of its steps (overlaps over 20 % allowed by solver.large_overlap: warn).
+  struct StatusFigures {
+    uint32_t status = kStepOk;
+    int64_t stepCount = 0;
+    double time = 0.0;                 ///< (s)
+    double dt = 0.0;                   ///< (s)
+    double stepPerPeriod = 0.0;        ///< dt sqrt(S_n/m*) of the stiffest contact (1)
+    double maxStiffnessPerMass = 0.0;  ///< S_n/m* of the stiffest contact (1/s^2)
+    double maxOverlapRatio = 0.0;      ///< overlap / smaller radius (1)
+  };
+  StatusFigures lastStatusFigures;
+  bool lastStatusDetailPending = false;
 
   // pair parameters, per material pair [a * materialCount + b]
   int materialCount = 0;
@@ -305,6 +320,11 @@ struct WorldState {
 /// ...) from the per-particle arrays; called at creation, and by any code that changes a mass
 /// or inertia through World::stateUnchecked (tests that hold a particle fixed). dem/world.cpp.
 void fillCoordinateArrays(WorldState& s);
+
+/// The message of a flagged step from its figures (dem/step_status.cpp).
+std::string statusDetailText(const WorldState::StatusFigures& f);
+/// Writes lastStatusDetail from lastStatusFigures if it is pending (before a checkpoint holds it).
+void settleStatusDetail(WorldState& s);
 
 /// The threads a stage of `items` items runs on: s.threadCount, or 1 below
 /// s.minimumParallelItems.
