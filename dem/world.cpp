@@ -516,15 +516,26 @@ int World::wallContactCount() const { return m_state->wallContactCount; }
 EnergyTerms World::energy() const {
   const WorldState& s = *m_state;
   EnergyTerms e = s.energy;
-  e.kineticTranslational = 0.0;
-  e.kineticRotational = 0.0;
-  e.potentialGravity = 0.0;
-  for (size_t i = 0; i < s.position.size(); ++i) {
-    if (!s.particleActive[i]) continue;  // taken out: its energy is in carriedOutOfDomain
-    e.kineticTranslational += 0.5 * s.mass[i] * s.velocity[i].squaredNorm();
-    e.kineticRotational += 0.5 * s.angularMomentum[i].dot(s.angularVelocity[i]);
-    e.potentialGravity -= s.mass[i] * s.def.gravity.dot(s.position[i]);
+  // The arrays through local pointers: read through the vectors, GCC reloaded five of their
+  // data pointers for every particle. The same expressions in the same order (the same bits).
+  const size_t n = s.position.size();
+  const Vec3* __restrict position = s.position.data();
+  const Vec3* __restrict velocity = s.velocity.data();
+  const Vec3* __restrict angularMomentum = s.angularMomentum.data();
+  const Vec3* __restrict angularVelocity = s.angularVelocity.data();
+  const double* __restrict mass = s.mass.data();
+  const uint8_t* __restrict active = s.particleActive.data();
+  const Vec3 gravity = s.def.gravity;
+  double translational = 0.0, rotational = 0.0, potential = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!active[i]) continue;  // taken out: its energy is in carriedOutOfDomain
+    translational += 0.5 * mass[i] * velocity[i].squaredNorm();
+    rotational += 0.5 * angularMomentum[i].dot(angularVelocity[i]);
+    potential -= mass[i] * gravity.dot(position[i]);
   }
+  e.kineticTranslational = translational;
+  e.kineticRotational = rotational;
+  e.potentialGravity = potential;
   return e;
 }
 

@@ -4,6 +4,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <utility>
 
 #include "dem/dem.h"
 #include "tests/dem/test_worlds.h"
@@ -194,6 +196,74 @@ TEST(World, RejectsTimeStepAboveContactTimeLimit) {
   addSphereTemplate(study, 2.57623e-3);
   study.particles.push_back(ParticleDef{});
   EXPECT_NEAR(estimateTimeStep(study).rayleighTime, 4.5e-5, 0.05e-5);
+}
+
+/// World::energy's particle terms as the plain loop over the particles adds them (through the
+/// public views), for the bitwise check of World::energy.
+EnergyTerms particleEnergiesOneByOne(const World& world, const WorldDef& def) {
+  EnergyTerms e;
+  for (int i = 0; i < world.particleCount(); ++i) {
+    if (!world.particleActive()[i]) continue;
+    const double m = world.particleMass(i);
+    e.kineticTranslational += 0.5 * m * world.velocities()[i].squaredNorm();
+    e.kineticRotational += 0.5 * world.particleAngularMomentum(i).dot(world.angularVelocities()[i]);
+    e.potentialGravity -= m * def.gravity.dot(world.positions()[i]);
+  }
+  return e;
+}
+
+void expectSameBits(double a, double b, const char* what) {
+  EXPECT_EQ(std::memcmp(&a, &b, sizeof a), 0) << what << ": " << a << " against " << b;
+}
+
+TEST(World, EnergySumsTheParticlesInTheirOrderBitForBit) {
+  // World::energy's loop (over the arrays' raw pointers) must give the sums of the plain loop
+  // over the public views to the bit: with clumps spinning (L.w of a non-isotropic body), and
+  // with particles taken out of the domain (they add nothing).
+  WorldDef spinning = singleMaterialDef(2650.0, 1e5, 0.25, 0.5, 0.3);
+  addSphereTemplate(spinning, 0.002);
+  spinning.templates.push_back(
+      TemplateDef{"pair", {SphereDef{Vec3(-0.001, 0, 0), 0.0015}, SphereDef{Vec3(0.0015, 0, 0), 0.001}}, 0});
+  spinning.timeStep = 1e-5;
+  for (int i = 0; i < 150; ++i) {
+    const double a = 0.37 * i;
+    spinning.particles.push_back(ParticleDef{i % 3 == 0 ? 0 : 1, Vec3(0.01 * i, 0.02 * std::sin(a), 0.5 + 0.1 * std::cos(a)),
+                                             Quat(Eigen::AngleAxisd(a, Vec3(0.6, 0.0, 0.8))),
+                                             Vec3(std::cos(3 * a), 0.3, -std::sin(a)), Vec3(40 * std::sin(a), 90.0, -25.0 + i)});
+  }
+  World clumps(spinning);
+  for (int k = 0; k < 50; ++k) ASSERT_EQ(clumps.step(), kStepOk);
+  const WorldDef thrown = test::spheresThrownOutOfATightDomain(5, 5, 4, true);
+  World domain(thrown);
+  for (int k = 0; k < 400 && domain.removedParticleCount() < 5; ++k) domain.step();
+  ASSERT_GE(domain.removedParticleCount(), 5);
+  // One particle's terms alone (a sum of many rounds a term's last bit away): a clump given
+  // 200 velocities and spins, a sphere at 40 places.
+  WorldDef one = spinning;
+  one.particles.assign(1, spinning.particles[1]);
+  World clump(one);
+  for (int i = 0; i < 200; ++i) {
+    const double a = 0.731 * i;
+    clump.setParticleVelocity(0, Vec3(std::cos(a), 0.3 + std::sin(2 * a), -std::sin(a)),
+                              Vec3(40 * std::sin(a), 90.0 * std::cos(3 * a), -25.0 + i));
+    const EnergyTerms summed = clump.energy(), plain = particleEnergiesOneByOne(clump, one);
+    expectSameBits(summed.kineticTranslational, plain.kineticTranslational, "one clump: kinetic translational");
+    expectSameBits(summed.kineticRotational, plain.kineticRotational, "one clump: kinetic rotational");
+  }
+  for (int i = 0; i < 40; ++i) {
+    one.particles.assign(1, spinning.particles[3 * i % 150]);
+    one.gravity = Vec3(0.3 * std::sin(i), -0.7, -9.81 + std::cos(i));
+    const World sphere(one);
+    expectSameBits(sphere.energy().potentialGravity, particleEnergiesOneByOne(sphere, one).potentialGravity,
+                   "one sphere: potential gravity");
+  }
+  for (const auto& [world, def] : {std::pair<const World*, const WorldDef*>{&clumps, &spinning}, {&domain, &thrown}}) {
+    const EnergyTerms summed = world->energy(), plain = particleEnergiesOneByOne(*world, *def);
+    EXPECT_GT(summed.kineticRotational, 0.0);
+    expectSameBits(summed.kineticTranslational, plain.kineticTranslational, "kinetic translational");
+    expectSameBits(summed.kineticRotational, plain.kineticRotational, "kinetic rotational");
+    expectSameBits(summed.potentialGravity, plain.potentialGravity, "potential gravity");
+  }
 }
 
 TEST(World, NonFiniteStateStopsWithStatus) {
