@@ -392,6 +392,7 @@ uint32_t World::step() {
     std::ostringstream detail;
     detail << "step " << s.stepCount << " (t = " << s.time << " s): a particle position or velocity is NaN or infinite";
     s.lastStatusDetail = detail.str();
+    s.lastStatusDetailPending = false;
     return kStepNonFinite;
   }
 
@@ -440,33 +441,22 @@ uint32_t World::step() {
   s.lastStatus = status;
   if (status == kStepOk) {
     s.lastStatusDetail.clear();
+    s.lastStatusDetailPending = false;
     return status;
   }
-  // The message is built only when a check fails (a stream costs about as much as a small
-  // world's contact stage).
-  std::ostringstream detail;
-  detail << "step " << s.stepCount << " (t = " << s.time << " s): ";
-  if (status & kStepTooLarge) {
-    detail << "time step " << s.dt << " s too large for the stiffest contact: dt*sqrt(k/m*) = "
-           << stepPerPeriod << " > " << kMaxStepTimesContactFrequency << " (use dt <= "
-           << kMaxStepTimesContactFrequency / std::sqrt(s.maxStiffnessPerMass) << " s); ";
-  }
-  if (status & kStepLargeOverlap) {
-    detail << "overlap of " << 100.0 * s.maxOverlapRatio
-           << " % of a sphere radius (limit " << 100.0 * kMaxOverlapRatio
-           << " %): particles pass through each other or a wall; ";
-  }
-  if (status & kStepNonFinite) {
-    detail << "a particle position or velocity is NaN or infinite; ";
-  }
-  s.lastStatusDetail = detail.str();
+  // The message is written only when asked for (World::statusMessage): its figures are kept.
+  s.lastStatusFigures = {status, s.stepCount, s.time, s.dt, stepPerPeriod, s.maxStiffnessPerMass, s.maxOverlapRatio};
+  s.lastStatusDetailPending = true;
   return status;
 }
 
 void World::setThreadCount(int threads) { m_state->threadCount = std::clamp(threads, 1, kMaxThreads); }
 int World::threadCount() const { return m_state->threadCount; }
 
-std::string World::statusMessage() const { return m_state->lastStatusDetail; }
+std::string World::statusMessage() const {
+  const WorldState& s = *m_state;
+  return s.lastStatusDetailPending ? statusDetailText(s.lastStatusFigures) : s.lastStatusDetail;
+}
 double World::time() const { return m_state->time; }
 double World::timeStep() const { return m_state->dt; }
 int64_t World::stepCount() const { return m_state->stepCount; }
@@ -526,15 +516,26 @@ int World::wallContactCount() const { return m_state->wallContactCount; }
 EnergyTerms World::energy() const {
   const WorldState& s = *m_state;
   EnergyTerms e = s.energy;
-  e.kineticTranslational = 0.0;
-  e.kineticRotational = 0.0;
-  e.potentialGravity = 0.0;
-  for (size_t i = 0; i < s.position.size(); ++i) {
-    if (!s.particleActive[i]) continue;  // taken out: its energy is in carriedOutOfDomain
-    e.kineticTranslational += 0.5 * s.mass[i] * s.velocity[i].squaredNorm();
-    e.kineticRotational += 0.5 * s.angularMomentum[i].dot(s.angularVelocity[i]);
-    e.potentialGravity -= s.mass[i] * s.def.gravity.dot(s.position[i]);
+  // The arrays through local pointers: read through the vectors, GCC reloaded five of their
+  // data pointers for every particle. The same expressions in the same order (the same bits).
+  const size_t n = s.position.size();
+  const Vec3* __restrict position = s.position.data();
+  const Vec3* __restrict velocity = s.velocity.data();
+  const Vec3* __restrict angularMomentum = s.angularMomentum.data();
+  const Vec3* __restrict angularVelocity = s.angularVelocity.data();
+  const double* __restrict mass = s.mass.data();
+  const uint8_t* __restrict active = s.particleActive.data();
+  const Vec3 gravity = s.def.gravity;
+  double translational = 0.0, rotational = 0.0, potential = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    if (!active[i]) continue;  // taken out: its energy is in carriedOutOfDomain
+    translational += 0.5 * mass[i] * velocity[i].squaredNorm();
+    rotational += 0.5 * angularMomentum[i].dot(angularVelocity[i]);
+    potential -= mass[i] * gravity.dot(position[i]);
   }
+  e.kineticTranslational = translational;
+  e.kineticRotational = rotational;
+  e.potentialGravity = potential;
   return e;
 }
 
