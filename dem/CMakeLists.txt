@@ -4,6 +4,7 @@ add_library(agridem_dem
   validate.cpp
   templates.cpp
   neighbor_grid.cpp
+  wall_motion_bound.cpp
   contacts.cpp
   walls.cpp
   wall_mass.cpp

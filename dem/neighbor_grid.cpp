@@ -506,20 +506,21 @@ AGRIDEM_HOT_CLONES Expiry marginsExceededTwoReferences(int n, const double* __re
   return marginsExceeded<false>(n, p, a, b, margin, wallShift);
 }
 
-/// Which lists expired (docs/dem.md, "Neighbour search"): sphere i may move by h_i since the
-/// pair list's build (a pair stays covered while d_i + d_j <= h_i + h_j), and by 2 h_i - d_w
-/// since the wall list's build (d_w: the largest wall displacement since then).
-Expiry listsExpired(const WorldState& s) {
-  double maxWall = 0.0;  // largest displacement of a wall point since the wall list's build (m)
+/// The largest displacement of a wall point since the wall list's build (m): of a mesh, the
+/// largest of its vertices' (exact: every vertex; else a bound from its reference vertices,
+/// dem/wall_motion_bound.h, at least the exact value), of a plane along its normal; infinite
+/// for a plane that turned (it moves without bound far away).
+double largestWallDisplacement(const WorldState& s, bool exact) {
+  double maxWall = 0.0;
   for (const WallState& w : s.walls) {
     if (!w.movedSinceBuild) continue;
     if (w.isPlane) {
-      // An infinite plane that turns moves without bound far away: any turn refreshes.
-      if ((w.planeNormal - w.planeNormalAtBuild).squaredNorm() > 1e-24) {
-        maxWall = std::numeric_limits<double>::infinity();
-        break;
-      }
+      if ((w.planeNormal - w.planeNormalAtBuild).squaredNorm() > 1e-24) return std::numeric_limits<double>::infinity();
       maxWall = std::max(maxWall, std::abs((w.planePoint - w.planePointAtBuild).dot(w.planeNormal)));
+      continue;
+    }
+    if (!exact && w.motionBound.referenceCount > 0 && w.motionBound.vertexCount == w.localVertices.size()) {
+      maxWall = std::max(maxWall, wallDisplacementBound(w.motionBound, w.vertices, w.verticesAtBuild));
       continue;
     }
     double maxVertex2 = 0.0;
@@ -528,6 +529,10 @@ Expiry listsExpired(const WorldState& s) {
     }
     maxWall = std::max(maxWall, std::sqrt(maxVertex2));
   }
+  return maxWall;
+}
+
+Expiry marginsExceededWith(const WorldState& s, double maxWall) {
   const int n = static_cast<int>(s.spherePos.size());
   if (s.wallListRefreshedAlone) {
     return marginsExceededTwoReferences(n, s.spherePos.data()->data(), s.spherePosAtBuild.data()->data(),
@@ -537,10 +542,26 @@ Expiry listsExpired(const WorldState& s) {
                                      s.sphereMargin.data(), maxWall);
 }
 
+/// Which lists expired (docs/dem.md, "Neighbour search"): sphere i may move by h_i since the
+/// pair list's build (a pair stays covered while d_i + d_j <= h_i + h_j), and by 2 h_i - d_w
+/// since the wall list's build (d_w: the largest wall displacement since then). The test is
+/// first made with the meshes' bounds of d_w: the wall flag only rises with d_w, so where it
+/// stays down the exact d_w would keep it down too; where it rises (and the pair list has not
+/// expired, which rebuilds both lists whatever d_w) the test is made again with the exact d_w.
+/// Both give the flags of the exact d_w alone.
+Expiry listsExpired(const WorldState& s) {
+  const Expiry bounded = marginsExceededWith(s, largestWallDisplacement(s, false));
+  if (bounded.pairs || !bounded.walls) return bounded;
+  return marginsExceededWith(s, largestWallDisplacement(s, true));
+}
+
 /// The walls' and spheres' positions of the wall list just built: the reference of its expiry.
 void markWallListBuilt(WorldState& s) {
   s.spherePosAtWallBuild = s.spherePos;
   for (WallState& w : s.walls) {
+    if (!w.isPlane && w.motionBound.vertexCount != w.localVertices.size()) {
+      w.motionBound = makeWallMotionBound(w.localVertices);
+    }
     w.verticesAtBuild = w.vertices;
     w.planePointAtBuild = w.planePoint;
     w.planeNormalAtBuild = w.planeNormal;

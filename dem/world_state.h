@@ -11,6 +11,7 @@
 #include "dem/contact_force.h"
 #include "dem/contact_ledger.h"
 #include "dem/types.h"
+#include "dem/wall_motion_bound.h"
 
 namespace dem {
 
@@ -63,6 +64,7 @@ struct WallState {
   Vec3 angularVelocity = Vec3::Zero();             ///< (unit: rad/s)
   bool poseChanged = true;                         ///< world vertices need an update
   bool movedSinceBuild = true;                     ///< since the wall-list build (updateNeighborLists)
+  WallMotionBound motionBound;                     ///< of the mesh's displacement (dem/wall_motion_bound.h)
   WallWrench wrench;                               ///< last step
   double work = 0.0;                               ///< by the wall on the particles (unit: J)
   bool hasMassModel = false;                       ///< false: infinite mass (dem/wall_mass.h)
