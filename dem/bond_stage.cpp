@@ -63,6 +63,24 @@ __attribute__((target("avx2"))) inline void storeVectorRows(const double* p, con
              load3<Masked>(p + ends[3]), rowX, rowY, rowZ);
 }
 
+/// Rows w, x, y, z (lanes c..c+3) of the four quaternions q[ends[j]] (flat array of Eigen's x, y,
+/// z, w). The offsets 4 ends[j] in 64 bits (as int products, each took a sign extension of its
+/// own), and the two ends by two calls rather than a loop over {a, b} (which kept its row
+/// pointers in memory).
+__attribute__((target("avx2"))) inline void storeQuatRows(const double* q, const int* ends,
+                                                           double (&rows)[4][kBondBlockSize], int c) {
+  const __m256d e0 = _mm256_loadu_pd(q + 4 * std::ptrdiff_t{ends[0]});
+  const __m256d e1 = _mm256_loadu_pd(q + 4 * std::ptrdiff_t{ends[1]});
+  const __m256d e2 = _mm256_loadu_pd(q + 4 * std::ptrdiff_t{ends[2]});
+  const __m256d e3 = _mm256_loadu_pd(q + 4 * std::ptrdiff_t{ends[3]});
+  const __m256d xz01 = _mm256_unpacklo_pd(e0, e1), yw01 = _mm256_unpackhi_pd(e0, e1);
+  const __m256d xz23 = _mm256_unpacklo_pd(e2, e3), yw23 = _mm256_unpackhi_pd(e2, e3);
+  _mm256_storeu_pd(rows[0] + c, _mm256_permute2f128_pd(yw01, yw23, 0x31));
+  _mm256_storeu_pd(rows[1] + c, _mm256_permute2f128_pd(xz01, xz23, 0x20));
+  _mm256_storeu_pd(rows[2] + c, _mm256_permute2f128_pd(yw01, yw23, 0x20));
+  _mm256_storeu_pd(rows[3] + c, _mm256_permute2f128_pd(xz01, xz23, 0x31));
+}
+
 /// computeBondBlockLanes' gather for lanes [0, laneCount), laneCount a multiple of 4: x_B - x_A,
 /// and with `spins` v_B - v_A, w_A, w_B, and with `quats` both orientations (flat arrays:
 /// Vec3 three doubles, Quat x, y, z, w). `Masked` where an end is the last particle.
@@ -86,17 +104,8 @@ __attribute__((target("avx2"))) void gatherFourLanesAvx2(const double* x, const 
       storeVectorRows<Masked>(w, offsetB, g.wBx + c, g.wBy + c, g.wBz + c);
     }
     if (quats) {
-      for (const int* ends : {a, b}) {
-        double(&rows)[4][kBondBlockSize] = ends == a ? g.qA : g.qB;
-        const __m256d e0 = _mm256_loadu_pd(q + 4 * ends[0]), e1 = _mm256_loadu_pd(q + 4 * ends[1]);
-        const __m256d e2 = _mm256_loadu_pd(q + 4 * ends[2]), e3 = _mm256_loadu_pd(q + 4 * ends[3]);
-        const __m256d xz01 = _mm256_unpacklo_pd(e0, e1), yw01 = _mm256_unpackhi_pd(e0, e1);
-        const __m256d xz23 = _mm256_unpacklo_pd(e2, e3), yw23 = _mm256_unpackhi_pd(e2, e3);
-        _mm256_storeu_pd(rows[0] + c, _mm256_permute2f128_pd(yw01, yw23, 0x31));
-        _mm256_storeu_pd(rows[1] + c, _mm256_permute2f128_pd(xz01, xz23, 0x20));
-        _mm256_storeu_pd(rows[2] + c, _mm256_permute2f128_pd(yw01, yw23, 0x20));
-        _mm256_storeu_pd(rows[3] + c, _mm256_permute2f128_pd(xz01, xz23, 0x31));
-      }
+      storeQuatRows(q, a, g.qA, c);
+      storeQuatRows(q, b, g.qB, c);
     }
   }
 }
