@@ -57,6 +57,12 @@ void retireBondLane(BondTable& bt, BondBlock& blk, int lane);
 /// computeBondForces before the lane kernels (on one thread).
 void compactBondLanes(BondTable& bt);
 
+/// Test hook: the lane kernels' group of lanes in every World's bond stage from now on (4 or
+/// 8; 0, the default, the processor's: four where the x86-64-v3 build runs, else eight;
+/// bond_lanes.h), so that tests can compare the two. Four is taken only where the processor
+/// has AVX2 and FMA.
+void setBondLaneGroupForTests(int group);
+
 /// Broken lanes that make compactBondLanes run: a group of the lane kernels (kLaneGroup, so
 /// that a compaction saves at least one group a step). A dead lane costs a step about 280
 /// instructions on the Charpy cut; a compaction moves at most every lane once (about 100

@@ -47,12 +47,47 @@ AGRIDEM_ALWAYS_INLINE V3 smallRotationVector(const Q4& q, double invW, double t2
   return {scale * q.x, scale * q.y, scale * q.z};
 }
 
-/// The centred kernels run over groups of this many lanes: a loop of fixed length inside the
-/// loop over the groups, which GCC vectorises with one base address for all the block's rows
-/// (over the lanes as one loop, it kept a pointer per row and spilled them). kBondBlockSize is
-/// a multiple of it.
+/// The kernels run over groups of lanes (their template argument Group): a loop of fixed
+/// length inside the loop over the groups, which GCC vectorises with one base address for all
+/// the block's rows where the group is one vector (over the lanes as one loop, it kept a
+/// pointer per row and spilled them). kLaneGroup, eight lanes, is one AVX-512 vector; on AVX2
+/// (four lanes a vector) a group of eight was a loop of two iterations, for which GCC again
+/// kept a pointer per row (about 60 of them loaded from the stack in each iteration and 150
+/// instructions of set-up per group), so there the group is four lanes (bond_stage.cpp).
+/// A lane's arithmetic is the same whatever the group; only the padding past a block's last
+/// bond (dropped) depends on it. kBondBlockSize is a multiple of both.
 inline constexpr int kLaneGroup = 8;
-static_assert(kBondBlockSize % kLaneGroup == 0);
+static_assert(kBondBlockSize % kLaneGroup == 0 && kLaneGroup % 4 == 0);
+
+/// Groups of four lanes where the x86-64-v3 (AVX2) build of the stage runs: built in a function
+/// of its own for that target (bond_stage.cpp), so that the other builds keep their code as
+/// it was (inlined there, a second group size changed how GCC scheduled the first).
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__) && defined(__linux__)
+#define AGRIDEM_LANE_GROUPS_OF_FOUR 1
+#else
+#define AGRIDEM_LANE_GROUPS_OF_FOUR 0
+#endif
+
+/// Whether the processor runs the x86-64-v3 build of the hot functions (AGRIDEM_HOT_CLONES):
+/// AVX2 and FMA without AVX-512.
+inline bool cpuRunsX86_64V3Build() {
+#if AGRIDEM_LANE_GROUPS_OF_FOUR
+  static const bool runs = __builtin_cpu_supports("x86-64-v3") && !__builtin_cpu_supports("x86-64-v4");
+  return runs;
+#else
+  return false;
+#endif
+}
+
+/// Whether a group of four lanes can run here (the x86-64-v3 function needs AVX2 and FMA).
+inline bool cpuCanRunLaneGroupsOfFour() {
+#if AGRIDEM_LANE_GROUPS_OF_FOUR
+  static const bool can = __builtin_cpu_supports("x86-64-v3");
+  return can;
+#else
+  return false;
+#endif
+}
 
 /// The end particles' data of a block's lanes (world frame).
 struct BondGather {
@@ -120,15 +155,15 @@ AGRIDEM_ALWAYS_INLINE V3 attachedVelocity(const BondGather& g, const AttachmentA
 /// 3e-21). The kernel runs on a hot stage: without bond damping (Damped false) the dashpot
 /// terms are left out, the increments' stiffnesses are taken times dt from the block, and the
 /// torque on B is the sum's complement.
-template <int Current, bool Damped, bool Offsets>
+template <int Group, int Current, bool Damped, bool Offsets>
 AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double dt) {
   // The history copy read (Current) and written (Next), known at compile time: the vectoriser
   // then sees that the rows written are not the rows read.
   constexpr int Next = kHistoryRows - Current;
   auto& f = blk.field;
   const double halfDt = 0.5 * dt;
-  for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)  // groups of lanes (kLaneGroup), one body:
-  for (int c = c0; c < c0 + kLaneGroup; ++c) {
+  for (int c0 = 0; c0 < g.laneCount; c0 += Group)  // groups of lanes (Group), one body:
+  for (int c = c0; c < c0 + Group; ++c) {
     const AttachmentArms arms = attachmentArms<Offsets>(blk, g, c);
     const V3 d = attachedChord<Offsets>(g, arms, c);
     const V3 wA{g.wAx[c], g.wAy[c], g.wAz[c]}, wB{g.wBx[c], g.wBy[c], g.wBz[c]};
@@ -234,12 +269,12 @@ AGRIDEM_ALWAYS_INLINE void parallelLanes(BondBlock& blk, BondGather& g, double d
 /// h, a and E: each is kept as a multiple of the unit quaternion, which every step below
 /// allows (a rotation vector depends on v/w only, a sandwich q v q* is |q|^2 R v), so that the
 /// loop has one square root (the length) and three divisions on its dependency chain.
-template <int Current, bool Damped, bool Offsets>
+template <int Group, int Current, bool Damped, bool Offsets>
 AGRIDEM_ALWAYS_INLINE void timoshenkoLanes(BondBlock& blk, BondGather& g, double dt) {
   constexpr int Next = kHistoryRows - Current;  // the dashpot loads' copies, as in parallelLanes
   auto& f = blk.field;
-  for (int c0 = 0; c0 < g.laneCount; c0 += kLaneGroup)  // groups of lanes (kLaneGroup), one body:
-  for (int c = c0; c < c0 + kLaneGroup; ++c) {
+  for (int c0 = 0; c0 < g.laneCount; c0 += Group)  // groups of lanes (Group), one body:
+  for (int c = c0; c < c0 + Group; ++c) {
     const AttachmentArms arms = attachmentArms<Offsets>(blk, g, c);
     const V3 d = attachedChord<Offsets>(g, arms, c);
     const double l = std::sqrt(dot(d, d)), invL = 1.0 / l;  // 1/l: off the chain to the arc

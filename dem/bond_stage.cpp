@@ -209,10 +209,11 @@ __attribute__((target("avx2"))) void addEndLoadSums(int particleCount, EndLoadSu
 #endif
 
 /// The first part of a block (blocks on the threads: it writes only its block): gather the
-/// ends, run the lane kernels over the lanes, and mark the lanes they kept (BondBlock::keep).
-/// Built for x86-64-v4 and x86-64-v3 besides the baseline (AGRIDEM_HOT_CLONES): the lane loops
-/// then run eight or four bonds at a time.
-AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, bool anyDamped) {
+/// ends, run the lane kernels over the lanes in groups of Group (bond_lanes.h), and mark the
+/// lanes they kept (BondBlock::keep). Inlined into computeBondBlockLanes and
+/// computeBondBlockLanesInFours.
+template <int Group>
+AGRIDEM_ALWAYS_INLINE void blockLanes(WorldState& s, int blockIndex, bool anyDamped) {
   BondTable& bt = s.bonds;
   BondBlock& blk = bt.blocks[blockIndex];
   const int count = blk.laneCount;
@@ -269,7 +270,7 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
     }
   }
   // The lanes past the last bond, up to a whole group, get a copy of its data.
-  g.laneCount = (count + kLaneGroup - 1) / kLaneGroup * kLaneGroup;
+  g.laneCount = (count + Group - 1) / Group * Group;
   for (int c = count; c < g.laneCount; ++c) {
     for (double* row : {g.dx, g.dy, g.dz, g.dvx, g.dvy, g.dvz, g.wAx, g.wAy, g.wAz, g.wBx, g.wBy, g.wBz})
       row[c] = row[count - 1];
@@ -294,14 +295,14 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
     // The history copy, the dashpots and the clumps' arms as template arguments (bond_lanes.h).
     const int variant = (bt.historyOffset == 0 ? 0 : 4) + (anyDamped ? 2 : 0) + (offsets ? 1 : 0);
     switch (variant) {
-      case 0: parallelLanes<0, false, false>(blk, g, dt); break;
-      case 1: parallelLanes<0, false, true>(blk, g, dt); break;
-      case 2: parallelLanes<0, true, false>(blk, g, dt); break;
-      case 3: parallelLanes<0, true, true>(blk, g, dt); break;
-      case 4: parallelLanes<kHistoryRows, false, false>(blk, g, dt); break;
-      case 5: parallelLanes<kHistoryRows, false, true>(blk, g, dt); break;
-      case 6: parallelLanes<kHistoryRows, true, false>(blk, g, dt); break;
-      default: parallelLanes<kHistoryRows, true, true>(blk, g, dt); break;
+      case 0: parallelLanes<Group, 0, false, false>(blk, g, dt); break;
+      case 1: parallelLanes<Group, 0, false, true>(blk, g, dt); break;
+      case 2: parallelLanes<Group, 0, true, false>(blk, g, dt); break;
+      case 3: parallelLanes<Group, 0, true, true>(blk, g, dt); break;
+      case 4: parallelLanes<Group, kHistoryRows, false, false>(blk, g, dt); break;
+      case 5: parallelLanes<Group, kHistoryRows, false, true>(blk, g, dt); break;
+      case 6: parallelLanes<Group, kHistoryRows, true, false>(blk, g, dt); break;
+      default: parallelLanes<Group, kHistoryRows, true, true>(blk, g, dt); break;
     }
   }
   if (timoshenko) {
@@ -326,15 +327,15 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
     for (int c = 0; c < g.laneCount; ++c) g.keep[c] = blk.lane[c] == BondLane::TimoshenkoLanes ? 1.0 : 0.0;
     if (anyDamped) {
       if (bt.historyOffset == 0) {
-        if (offsets) timoshenkoLanes<0, true, true>(blk, g, dt);
-        else timoshenkoLanes<0, true, false>(blk, g, dt);
+        if (offsets) timoshenkoLanes<Group, 0, true, true>(blk, g, dt);
+        else timoshenkoLanes<Group, 0, true, false>(blk, g, dt);
       } else {
-        if (offsets) timoshenkoLanes<kHistoryRows, true, true>(blk, g, dt);
-        else timoshenkoLanes<kHistoryRows, true, false>(blk, g, dt);
+        if (offsets) timoshenkoLanes<Group, kHistoryRows, true, true>(blk, g, dt);
+        else timoshenkoLanes<Group, kHistoryRows, true, false>(blk, g, dt);
       }
     } else {  // no history read or written
-      if (offsets) timoshenkoLanes<0, false, true>(blk, g, dt);
-      else timoshenkoLanes<0, false, false>(blk, g, dt);
+      if (offsets) timoshenkoLanes<Group, 0, false, true>(blk, g, dt);
+      else timoshenkoLanes<Group, 0, false, false>(blk, g, dt);
     }
     if (parallel) {
       // The Timoshenko kernel wrote the loads of every lane: the parallel ones kept get theirs back.
@@ -354,6 +355,35 @@ AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, boo
     blk.dampingPower[c] = anyDamped ? g.dampingPower[c] : 0.0;
   }
 }
+
+/// The first part of a block in groups of eight lanes (one AVX-512 vector; SSE2 loops in the
+/// baseline build). Built for x86-64-v4 and x86-64-v3 besides the baseline
+/// (AGRIDEM_HOT_CLONES): the lane loops then run eight bonds at a time, or four in each of two
+/// iterations (the v3 build runs only where a test asks for groups of eight on a processor
+/// without AVX-512; computeBondBlockLanesInFours runs there otherwise).
+AGRIDEM_HOT_CLONES void computeBondBlockLanes(WorldState& s, int blockIndex, bool anyDamped) {
+  blockLanes<kLaneGroup>(s, blockIndex, anyDamped);
+}
+
+#if AGRIDEM_LANE_GROUPS_OF_FOUR
+/// The first part of a block in groups of four lanes, one AVX2 vector, for the processors
+/// that run the x86-64-v3 build (a function of its own for that target, called instead of
+/// computeBondBlockLanes, so that the other builds keep their code).
+__attribute__((target("arch=x86-64-v3"), noinline)) void computeBondBlockLanesInFours(WorldState& s, int blockIndex,
+                                                                                      bool anyDamped) {
+  blockLanes<4>(s, blockIndex, anyDamped);
+}
+#endif
+
+/// Test hook (setBondLaneGroupForTests): the lanes' group, 0 = the processor's.
+int laneGroupForTests = 0;
+
+#if AGRIDEM_LANE_GROUPS_OF_FOUR
+/// Whether the blocks' first part runs in groups of four lanes (computeBondBlockLanesInFours).
+bool laneGroupsOfFour() {
+  return laneGroupForTests != 0 ? laneGroupForTests == 4 && cpuCanRunLaneGroupsOfFour() : cpuRunsX86_64V3Build();
+}
+#endif
 
 /// The second part of a block (in block order, on one thread: it adds to the particles' loads
 /// and may break bonds): the kept lanes' loads added to the particles, the others handed to
@@ -440,8 +470,14 @@ void computeBondForces(WorldState& s) {
     // The lane kernels of the blocks on the threads (each writes its block only), then the
     // adds to the particles and the hand-overs in block order on this thread: the same
     // operations in the same order for every thread count.
-    forEachChunk(blockCount, stageThreads(s, static_cast<int>(bt.particleA.size())),
-                 [&](int i) { computeBondBlockLanes(s, i, anyDamped); });
+#if AGRIDEM_LANE_GROUPS_OF_FOUR
+    if (laneGroupsOfFour()) {
+      forEachChunk(blockCount, stageThreads(s, static_cast<int>(bt.particleA.size())),
+                   [&](int i) { computeBondBlockLanesInFours(s, i, anyDamped); });
+    } else
+#endif
+      forEachChunk(blockCount, stageThreads(s, static_cast<int>(bt.particleA.size())),
+                   [&](int i) { computeBondBlockLanes(s, i, anyDamped); });
     for (int i = 0; i < blockCount; ++i) scatterBondBlock(s, i, anyDamped, totals);
   }
 #if AGRIDEM_X86_AVX2
@@ -454,6 +490,8 @@ void computeBondForces(WorldState& s) {
   s.energy.dissipatedBondDamping += totals.damping;
   s.energy.lostBondBreakage += totals.breakage;
 }
+
+void setBondLaneGroupForTests(int group) { laneGroupForTests = group; }
 
 void updateBondLoads(WorldState& s) {
   BondTable& bt = s.bonds;

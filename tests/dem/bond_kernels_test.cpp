@@ -12,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "dem/bond_internal.h"
 #include "dem/bonds.h"
 #include "dem/dem.h"
 #include "dem/world_state.h"
@@ -369,6 +370,56 @@ TEST(BondKernels, CompactedLanesGiveTheSameBits) {
   int gone = 0;
   for (const int lane : bt.slotOfBond) gone += lane < 0 ? 1 : 0;
   EXPECT_EQ(gone + slot, compacted.bondCount());
+}
+
+TEST(BondKernels, LaneGroupsGiveTheSameBits) {
+  // The lane kernels run in groups of four lanes where the x86-64-v3 (AVX2) build runs and of
+  // eight elsewhere (bond_lanes.h): a lane's arithmetic is the same in both, so twin worlds
+  // with the two groups (both laws, clumps, dashpots, locally damped general lanes, breaks and
+  // compactions) have the same bits at every step: the particles' states and loads, every
+  // bond's loads, the energy sums, the breaks, and every lane of every block in use (only the
+  // padding past a block's last bond, which is dropped, differs).
+  std::vector<BondTypeDef> types = {bondType(BondLaw::ParallelBond, 0.1), bondType(BondLaw::TimoshenkoBeam, 0.1),
+                                    bondType(BondLaw::TimoshenkoBeam, 0.2, BondDampingConvention::LocalForceFraction)};
+  for (BondTypeDef& t : types) t.maxTensileStress = t.maxCompressiveStress = t.maxShearStress = 4e5;
+  const WorldDef def = latticeDef(4, 4, 5, types, true);
+  World four(def), eight(def);
+  shake(four, eight, 0.3, 100.0, 5);
+  // The hook back to the processor's group whatever way the test ends.
+  struct ProcessorGroupAtExit {
+    ~ProcessorGroupAtExit() { setBondLaneGroupForTests(0); }
+  } restore;
+  int64_t laneBondSteps = 0;
+  for (int step = 0; step < 400; ++step) {
+    setBondLaneGroupForTests(4);
+    ASSERT_EQ(four.step() & kStepNonFinite, 0u);
+    setBondLaneGroupForTests(8);
+    ASSERT_EQ(eight.step() & kStepNonFinite, 0u);
+    const WorldState &a = four.stateUnchecked(), &b = eight.stateUnchecked();
+    ASSERT_TRUE(sameBits(a.position, b.position)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.orientation, b.orientation)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.velocity, b.velocity)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.angularVelocity, b.angularVelocity)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.force, b.force)) << "step " << step;
+    ASSERT_TRUE(sameBits(a.torque, b.torque)) << "step " << step;
+    ASSERT_TRUE(sameBits(four.bondLoads(), eight.bondLoads())) << "step " << step;
+    ASSERT_EQ(std::memcmp(&a.energy.bondElastic, &b.energy.bondElastic, sizeof(double)), 0) << "step " << step;
+    ASSERT_EQ(std::memcmp(&a.energy.dissipatedBondDamping, &b.energy.dissipatedBondDamping, sizeof(double)), 0)
+        << "step " << step;
+    ASSERT_EQ(four.bondBreakHistory().size(), eight.bondBreakHistory().size()) << "step " << step;
+    ASSERT_EQ(a.bonds.blocks.size(), b.bonds.blocks.size()) << "step " << step;
+    for (size_t i = 0; i < a.bonds.blocks.size(); ++i) {
+      const BondBlock &x = a.bonds.blocks[i], &y = b.bonds.blocks[i];
+      ASSERT_EQ(x.laneCount, y.laneCount);
+      for (int r = 0; r < kBondFieldCount; ++r)
+        ASSERT_EQ(std::memcmp(x.field[r], y.field[r], sizeof(double) * static_cast<size_t>(x.laneCount)), 0)
+            << "step " << step << " block " << i << " row " << r;
+    }
+    laneBondSteps = a.bonds.laneBondSteps;
+    ASSERT_EQ(laneBondSteps, b.bonds.laneBondSteps);
+  }
+  EXPECT_GT(four.bondBreakHistory().size(), static_cast<size_t>(kBondBlockSize)) << "the case breaks bonds";
+  EXPECT_GT(laneBondSteps, 0) << "the lane kernels ran";
 }
 
 TEST(BondKernels, ParallelBondNormalThatTurnedFarIsHandedOver) {
