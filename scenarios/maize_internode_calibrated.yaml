@@ -1,18 +1,19 @@
 # The maize internode of scenarios/maize_internode.yaml (the study's Tables 1-6) with a
 # calibrated set (docs/validation.md §5, "A calibrated set"): the same keys, and three changes,
 # each marked "calibrated" below:
-#   - the internode by the tissue rule at r = 0.85874 mm (1/3 of the study's radius: the first
-#     radius at which the serrated plate and the study's wedge differ by more than three spreads
-#     of the particle layouts, and where the cut has converged within that spread,
-#     docs/validation.md §4-5);
+#   - the internode by the tissue rule at r = 0.644058 mm (1/4 of the study's radius: finer than
+#     0.86 mm, the first radius at which the serrated plate and the study's wedge differ by more
+#     than three spreads of the particle layouts, and where the calibrated cut has converged: the
+#     layouts' mean at 0.515 mm is within 0.6 % of it; docs/validation.md §4-5);
 #   - the pith axial strengths x 0.01 (a reading, not fitted: a strain at break of 3 % against
 #     E = 10 MPa instead of Table 5's 300 %; docs/validation.md §1, "The pith, read five ways");
 #   - the bark bonds' strengths (bark_axial, bark_tangential) x F, F fitted with agridem
 #     calibrate to the study's measured cutting work, 17.57 J (cutting_work_trapezoid_J of
 #     scenarios/charpy_cutting_calibrated.yaml, 10 ms), as the mean of the particle layouts
 #     (specimen.layout_seed) 0-3:
-#       agridem calibrate studies/calibrate_cut.yaml -o results/calibrate_cut --jobs 2
-#     One layout's cut lies up to 11 % from that mean (15.66-19.34 J).
+#       agridem calibrate studies/calibrate_cut_converged.yaml -o results/calibrate_cut_converged --jobs 2
+#     (studies/calibrate_cut.yaml: the same fit at 0.86 mm). One layout's cut lies up to 4 % from
+#     that mean here (16.80-18.32 J).
 # Included by scenarios/*_calibrated.yaml; a test scenario switches sets by the file it
 # includes (maize_internode.yaml: the tables as read).
 
@@ -36,7 +37,7 @@ specimen:
   length: 120.63 mm
   real_mass: 42.52 g
   # Table 2: one sphere radius for every sphere; bark P1/P2 are two-sphere clumps.
-  sphere_radius: 0.85874 mm      # calibrated: 1/3 of Table 2's 2.57623 mm, laid by the tissue rule
+  sphere_radius: 0.644058 mm     # calibrated: 1/4 of Table 2's 2.57623 mm, laid by the tissue rule
   resolution_rule: tissue        # calibrated: the tissue's areas, EI, mass and strengths at any r (docs/specimen.md)
   clump_spacing: 0 mm            # choice: centre spacing of a clump's two spheres = r (0: r)
   bark_columns: 0                # choice: as many as fit around each ring
@@ -48,7 +49,7 @@ specimen:
 bonds:
   model: timoshenko              # Brown, Chen & Ooi (2014); "parallel" for EDEM's parallel bond
   # calibrated: the bark bonds' three strengths times this factor (fitted over layouts 0-3, see the header).
-  strength_scale: {factor: 5.345000000000001, types: [bark_axial, bark_tangential]}
+  strength_scale: {factor: 5.529999999999999, types: [bark_axial, bark_tangential]}
 
 bond_types:
   # Tables 4-6: Timoshenko-beam bonds, by the particle types of their ends (model.md §5).

@@ -1,8 +1,8 @@
 // The calibrated set's cut (docs/validation.md, "A calibrated set"): scenarios/charpy_cutting_calibrated.yaml
-// run for its whole 10 ms (r = 0.85874 mm, 12 100 steps) at the four particle layouts the bark
-// strength factor was fitted over (studies/calibrate_cut.yaml, replicates specimen.layout_seed
-// 0-3): their mean must give the study's measured cutting work, 17.57 J (model.md §7, mean of 5
-// cuts), within 5 %. Labelled `slow`: four cuts of 20-40 s on one core.
+// run for its whole 10 ms (r = 0.644058 mm, 16 218 steps) at the four particle layouts the bark
+// strength factor was fitted over (studies/calibrate_cut_converged.yaml, replicates
+// specimen.layout_seed 0-3): their mean must give the study's measured cutting work, 17.57 J
+// (model.md §7, mean of 5 cuts), within 5 %. Labelled `slow`: four cuts of about 80 s on one core.
 #include <gtest/gtest.h>
 
 #include <cmath>

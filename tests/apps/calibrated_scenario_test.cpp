@@ -1,7 +1,7 @@
 // The calibrated set (docs/validation.md, "A calibrated set"): scenarios/maize_internode_calibrated.yaml
 // and the three test scenarios that include it load, carry the stated changes into the DEM's
 // bond types (the bark strengths times the fitted factor, the pith axial strengths times 0.01,
-// the tissue rule at 1.71749 mm) and keep their rigs; the calibrated cut runs a few steps. The
+// the tissue rule at 0.644058 mm) and keep their rigs; the calibrated cut runs a few steps. The
 // keys the set rests on (bond_types.<t>.strength_scale, bonds.strength_scale, the parallel
 // law's stiffnesses per area) are read and refused with their line, key, value and rule.
 // The calibrated cut's whole 10 ms against the measured 17.57 J: calibrated_cut_slow_test.cpp.
@@ -40,7 +40,7 @@ TEST(CalibratedScenario, TheSetReachesTheBondTypesAndTheTablesStayAsRead) {
   const ScenarioDef calibrated = load("charpy_cutting_calibrated.yaml");
   EXPECT_EQ(calibrated.name, "charpy_cutting_calibrated");
   EXPECT_TRUE(calibrated.specimen.tissueRule);
-  EXPECT_DOUBLE_EQ(calibrated.specimen.sphereRadius, 0.85874e-3);
+  EXPECT_DOUBLE_EQ(calibrated.specimen.sphereRadius, 0.644058e-3);
   const double factor = calibrated.bonds.strengthScaleFactor;
   EXPECT_GT(factor, 1.0);  // fitted: the bark is stronger than Table 4 reads
   EXPECT_EQ(calibrated.bonds.strengthScaleTypes, (std::vector<std::string>{"bark_axial", "bark_tangential"}));
@@ -70,9 +70,9 @@ TEST(CalibratedScenario, TheSetReachesTheBondTypesAndTheTablesStayAsRead) {
     EXPECT_DOUBLE_EQ(tc[static_cast<size_t>(i)].maxTensileStress, ta[static_cast<size_t>(i)].maxTensileStress);
     EXPECT_DOUBLE_EQ(tc[static_cast<size_t>(i)].maxShearStress, ta[static_cast<size_t>(i)].maxShearStress);
   }
-  // The tissue rule's counts at 0.85874 mm (docs/validation.md §4: 8678 particles, 29 763 bonds).
-  EXPECT_EQ(c.sim.world.particles.size(), 8678u);
-  EXPECT_EQ(c.sim.world.bonds.size(), 29763u);
+  // The tissue rule's counts at 0.644058 mm (docs/validation.md §5: 20 859 particles, 71 470 bonds).
+  EXPECT_EQ(c.sim.world.particles.size(), 20859u);
+  EXPECT_EQ(c.sim.world.bonds.size(), 71470u);
 }
 
 TEST(CalibratedScenario, EachTestKeepsItsRigWithEitherSet) {
