@@ -8,6 +8,7 @@
 #include "apps/run_profile.h"
 
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <csignal>
@@ -215,30 +216,51 @@ TEST(OutputH5, TheWritersThreadWritesTheSameFile) {
 
 // A write that fails on the writer's thread (the file may grow no further: EFBIG, as a full
 // disk gives ENOSPC) reaches the caller at a later call as the same OutputError, with the
-// system's reason; the call after it (the run's "failed" status) is tried again.
+// system's reason; the call after it (the run's "failed" status) is tried again. In a child
+// process that ends with _exit: HDF5 1.10 does not free a chunk buffer of a write that failed
+// (a leak the sanitizer build would report at the end of this test's process; a run that hits
+// it ends right after).
 TEST(OutputH5, AnErrorOfTheWritersThreadReachesTheCaller) {
   const ScratchDir scratch("agridem_output_h5_thread_error");
   const std::string path = (scratch.path() / "r.h5").string();
-  ResultWriter w(path, smallLayout(), true, true, 3600.0);
-  w.writeInBackground();
-  rlimit before{};
-  ASSERT_EQ(getrlimit(RLIMIT_FSIZE, &before), 0);
-  const auto restore = [&before] { setrlimit(RLIMIT_FSIZE, &before); };
-  signal(SIGXFSZ, SIG_IGN);
-  const rlimit small{static_cast<rlim_t>(fs::file_size(path)) + 4096, before.rlim_max};
-  ASSERT_EQ(setrlimit(RLIMIT_FSIZE, &small), 0);
-  std::string message;
-  try {
-    for (int i = 0; i < 2000 && message.empty(); ++i) w.appendFrame(frame(1e-3 * i));
-    w.flush();
-  } catch (const OutputError& e) {
-    message = e.what();
+  const std::string report = (scratch.path() / "report.txt").string();
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    std::string message, status;
+    try {
+      ResultWriter w(path, smallLayout(), true, true, 3600.0);
+      w.writeInBackground();
+      signal(SIGXFSZ, SIG_IGN);
+      rlimit before{};
+      getrlimit(RLIMIT_FSIZE, &before);
+      const rlimit small{static_cast<rlim_t>(fs::file_size(path)) + 4096, before.rlim_max};
+      setrlimit(RLIMIT_FSIZE, &small);
+      try {
+        for (int i = 0; i < 2000 && message.empty(); ++i) w.appendFrame(frame(1e-3 * i));
+        w.flush();
+      } catch (const OutputError& e) {
+        message = e.what();
+      }
+      setrlimit(RLIMIT_FSIZE, &before);
+      w.setStatus("failed: " + message);
+      status = readResultAttribute(path, "status");
+    } catch (const std::exception& e) {
+      status = std::string("unexpected: ") + e.what();
+    }
+    std::ofstream(report) << message << "\n" << status << "\n";
+    _exit(0);
   }
-  restore();
+  int wstatus = 0;
+  ASSERT_EQ(waitpid(pid, &wstatus, 0), pid);
+  ASSERT_TRUE(WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0);
+  std::ifstream in(report);
+  std::string message, status;
+  std::getline(in, message);
+  std::getline(in, status);
   EXPECT_NE(message.find(path + ": cannot write a frame"), std::string::npos) << message;
   EXPECT_NE(message.find("File too large"), std::string::npos) << message;
-  EXPECT_NO_THROW(w.setStatus("failed: " + message));
-  EXPECT_EQ(readResultAttribute(path, "status"), "failed: " + message);
+  EXPECT_EQ(status, "failed: " + message);
 }
 
 TEST(OutputH5, NegativeFlushIntervalIsAnOutputError) {
