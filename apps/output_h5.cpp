@@ -381,8 +381,7 @@ struct ResultWriter::Impl {
   std::unique_ptr<WriterThread> thread;
 
   // The caller's thread from here on; HDF5 is called only by the writer's thread while there
-  // is one. The first three run on whichever thread writes.
-  void writeRows(const RowBlock& block) { block.write(); }
+  // is one. These two run on whichever thread writes.
   void flushFile() {
     file.flush(H5F_SCOPE_GLOBAL);
     ++flushes;
@@ -434,7 +433,7 @@ struct ResultWriter::Impl {
         block->take(*c);
     }
     pendingRows = 0;
-    run("cannot write the time series", [this, block] { writeRows(*block); });
+    run("cannot write the time series", [block] { block->write(); });
     profile.series += secondsSince(start);
   }
   // The rows in memory and a flush of the whole file, done or handed over.

@@ -283,6 +283,15 @@ TEST(BondKernels, LargeStepRotationsAreHandedOverExactly) {
   }
 }
 
+/// A clumped lattice with weak bonds of both laws and a locally damped general type, for the
+/// twin worlds that are shaken until many bonds break.
+WorldDef weakBondsOfEveryKind() {
+  std::vector<BondTypeDef> types = {bondType(BondLaw::ParallelBond, 0.1), bondType(BondLaw::TimoshenkoBeam, 0.1),
+                                    bondType(BondLaw::TimoshenkoBeam, 0.2, BondDampingConvention::LocalForceFraction)};
+  for (BondTypeDef& t : types) t.maxTensileStress = t.maxCompressiveStress = t.maxShearStress = 4e5;
+  return latticeDef(4, 4, 5, types, true);
+}
+
 /// Whether two arrays (of 3-vectors, quaternions, bond loads) hold the same bits.
 template <typename Array>
 bool sameBits(const Array& a, const Array& b) {
@@ -295,10 +304,7 @@ TEST(BondKernels, CompactedLanesGiveTheSameBits) {
   // (compactBondLanes), its twin keeps them: the particles' states, loads and every bond's
   // loads are the same to the bit at every step, the same bonds break in the same steps, and
   // the compacted world computes fewer lanes. Only the energy sums regroup (round-off).
-  std::vector<BondTypeDef> types = {bondType(BondLaw::ParallelBond, 0.1), bondType(BondLaw::TimoshenkoBeam, 0.1),
-                                    bondType(BondLaw::TimoshenkoBeam, 0.2, BondDampingConvention::LocalForceFraction)};
-  for (BondTypeDef& t : types) t.maxTensileStress = t.maxCompressiveStress = t.maxShearStress = 4e5;
-  const WorldDef def = latticeDef(4, 4, 5, types, true);
+  const WorldDef def = weakBondsOfEveryKind();
   World compacted(def), kept(def);
   kept.stateUnchecked().bonds.compactLanes = false;
   shake(compacted, kept, 0.3, 100.0, 5);
@@ -379,10 +385,7 @@ TEST(BondKernels, LaneGroupsGiveTheSameBits) {
   // compactions) have the same bits at every step: the particles' states and loads, every
   // bond's loads, the energy sums, the breaks, and every lane of every block in use (only the
   // padding past a block's last bond, which is dropped, differs).
-  std::vector<BondTypeDef> types = {bondType(BondLaw::ParallelBond, 0.1), bondType(BondLaw::TimoshenkoBeam, 0.1),
-                                    bondType(BondLaw::TimoshenkoBeam, 0.2, BondDampingConvention::LocalForceFraction)};
-  for (BondTypeDef& t : types) t.maxTensileStress = t.maxCompressiveStress = t.maxShearStress = 4e5;
-  const WorldDef def = latticeDef(4, 4, 5, types, true);
+  const WorldDef def = weakBondsOfEveryKind();
   World four(def), eight(def);
   shake(four, eight, 0.3, 100.0, 5);
   // The hook back to the processor's group whatever way the test ends.
