@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -25,6 +26,26 @@ std::string readBytes(const fs::path& file) {
   bytes << in.rdbuf();
   return bytes.str();
 }
+
+}  // namespace
+
+std::string coarsenedForFuzzing(const std::string& yamlText) {
+  // `sphere_radius: <number> mm` as the shipped files write it; any other spelling is kept.
+  static const std::regex radius(R"((sphere_radius:[ \t]*)([0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?)([ \t]*mm\b))");
+  std::string out;
+  auto last = yamlText.cbegin();
+  for (std::sregex_iterator it(yamlText.cbegin(), yamlText.cend(), radius), end; it != end; ++it) {
+    const std::smatch& m = *it;
+    out.append(last, m[0].first);
+    const bool finer = std::stod(m[2].str()) < kFuzzFinestSphereRadiusMm;
+    out += m[1].str() + (finer ? kFuzzFinestSphereRadiusText : m[2].str()) + m[3].str();
+    last = m[0].second;
+  }
+  out.append(last, yamlText.cend());
+  return out;
+}
+
+namespace {
 
 template <typename T>
 const T& pick(const std::vector<T>& items, std::mt19937_64& rng) {
@@ -82,7 +103,7 @@ FuzzWorkspace::FuzzWorkspace(const fs::path& sourceDir, const fs::path& root) : 
       if (ext != ".yaml" && ext != ".stl" && ext != ".obj") continue;
       const fs::path to = root / fs::relative(entry.path(), sourceDir);
       fs::create_directories(to.parent_path());
-      const std::string bytes = readBytes(entry.path());
+      const std::string bytes = ext == ".yaml" ? coarsenedForFuzzing(readBytes(entry.path())) : readBytes(entry.path());
       write(to, bytes);
       m_originals[to] = bytes;
       if (ext != ".yaml") m_allMeshes.push_back(to);

@@ -17,6 +17,18 @@
 
 namespace agridem_fuzz {
 
+/// The finest sphere radius a specimen of the scratch copy is built at (mm): the study's. The
+/// calibrated set's 0.644 mm builds 20 859 particles, and every accepted mutant of the three
+/// scenarios that include it would build them twice (check, then run), about 100 times the cost
+/// of a mutant at the study's radius, while the readers and checks under test do not depend on
+/// the radius (docs/fuzzing.md, "What is mutated").
+inline constexpr double kFuzzFinestSphereRadiusMm = 2.57623;
+inline constexpr const char* kFuzzFinestSphereRadiusText = "2.57623";
+
+/// `yamlText` with every `sphere_radius: X mm` finer than kFuzzFinestSphereRadiusMm set to it
+/// (the rest of the line, its comment included, kept); the text of each scratch copy's file.
+std::string coarsenedForFuzzing(const std::string& yamlText);
+
 /// A shipped scenario that the mutants start from: its main file and the files it reads.
 struct BaseScenario {
   std::filesystem::path main;                   ///< in the scratch copy

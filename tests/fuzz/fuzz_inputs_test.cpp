@@ -21,6 +21,7 @@
 
 #include "apps/mesh_report.h"
 #include "apps/runner.h"
+#include "apps/scenario_yaml.h"
 #include "tests/apps/cli_run.h"
 #include "tests/apps/scratch_dir.h"
 #include "tests/fuzz/fuzz_campaign.h"
@@ -153,6 +154,27 @@ TEST_P(FuzzBatch, EachMutantRefusedLocatedOrRunsFinite) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Campaign, FuzzBatch, testing::Range(0, kBatches));
+
+// The scratch copy builds no specimen finer than the study's radius (fuzz_campaign.h says why):
+// only the number of `sphere_radius: X mm` changes, and only when finer.
+TEST(FuzzWorkspace, FinerSpecimensAreBuiltAtTheStudysRadiusAndTheRestIsKept) {
+  EXPECT_EQ(coarsenedForFuzzing("specimen:\n  sphere_radius: 0.644058 mm     # calibrated: 1/4\n  seed: 0\n"),
+            "specimen:\n  sphere_radius: 2.57623 mm     # calibrated: 1/4\n  seed: 0\n");
+  EXPECT_EQ(coarsenedForFuzzing("sphere_radius: 1e-1 mm\n"), "sphere_radius: 2.57623 mm\n");
+  for (const char* kept : {"sphere_radius: 2.57623 mm\n", "sphere_radius: 3 mm\n", "sphere_radius: 0.0006 m\n",
+                           "sphere_radius: 0.5 mmm\n", "radius: 0.5 mm\n"})
+    EXPECT_EQ(coarsenedForFuzzing(kept), kept);
+
+  const agridem_test::ScratchDir scratch("agridem_fuzz_coarse");
+  const FuzzWorkspace ws(AGRIDEM_SOURCE_DIR, scratch.path());
+  const app::ScenarioDef shipped = app::loadScenario(AGRIDEM_SOURCE_DIR "/scenarios/charpy_cutting_calibrated.yaml");
+  const app::ScenarioDef copy = app::loadScenario((ws.root() / "scenarios" / "charpy_cutting_calibrated.yaml").string());
+  EXPECT_LT(shipped.specimen.sphereRadius, 1e-3);  // the calibrated set's 0.644 mm (else this test tests nothing)
+  EXPECT_DOUBLE_EQ(copy.specimen.sphereRadius, kFuzzFinestSphereRadiusMm * 1e-3);
+  EXPECT_TRUE(copy.specimen.tissueRule);  // the rest of the calibrated set as shipped
+  EXPECT_EQ(copy.bonds.strengthScaleFactor, shipped.bonds.strengthScaleFactor);
+  EXPECT_EQ(copy.bondTypes.size(), shipped.bondTypes.size());
+}
 
 // One mutant (--seed N or AGRIDEM_FUZZ_SEED=N), told in full; its scratch copy is kept.
 TEST(FuzzReplay, SeedRange) {
