@@ -17,6 +17,7 @@
 #include <cmath>
 #include <limits>
 
+#include "dem/parallel.h"
 #include "dem/world_state.h"
 
 namespace dem {
@@ -237,36 +238,23 @@ void gatherWidePairs(WorldState& s, double maxMargin) {
   std::sort(pairs.begin(), pairs.end());
 }
 
-// Sphere-sphere candidates, then the history merge. Pairs of two spheres of base margin come
-// from the 27 cells around the lower index (their reach r_i + r_j + skin is at most one cell);
-// pairs with a wide sphere from gatherWidePairs.
-void buildPairList(WorldState& s) {
-  const int sphereCount = static_cast<int>(s.spherePos.size());
-  double maxMargin = 0.0;
-  bool anyWide = false;
-  for (int i = 0; i < sphereCount; ++i) {
-    maxMargin = std::max(maxMargin, s.sphereMargin[i]);
-    anyWide = anyWide || s.sphereWide[i];
-  }
-  if (anyWide) {
-    gatherWidePairs(s, maxMargin);
-  } else {
-    s.scratchWidePairs.clear();
-  }
-  const std::vector<uint64_t>& widePairs = s.scratchWidePairs;
-  size_t wideCursor = 0;
+/// The candidates j > i of rows [begin, end) appended to `other`, each row sorted by j, and
+/// rowEnd[i - begin] = other.size() after row i. Pairs of two spheres of base margin come from
+/// the 27 cells around the lower index (their reach r_i + r_j + skin is at most one cell);
+/// pairs with a wide sphere from `widePairs` (gatherWidePairs). The bonded partners j > i of
+/// row i are marked (bondedMark[j] == i, a mark left by another row never matches) from
+/// excludedPairs, sorted by (lo, hi), as the rows go: a candidate costs one load instead of a
+/// binary search of all bonded pairs. The same pairs are left out as by isExcluded. A row's
+/// candidates depend only on the row, so any split of the rows gives the same list.
+void collectPairRows(const WorldState& s, int begin, int end, const std::vector<uint64_t>& widePairs,
+                     std::vector<int>& bondedMark, std::vector<int>& other, int* rowEnd) {
+  const uint64_t firstKey = static_cast<uint64_t>(begin) << 32;
+  size_t bondedCursor = static_cast<size_t>(
+      std::lower_bound(s.excludedPairs.begin(), s.excludedPairs.end(), firstKey) - s.excludedPairs.begin());
+  size_t wideCursor = static_cast<size_t>(std::lower_bound(widePairs.begin(), widePairs.end(), firstKey) - widePairs.begin());
   const double skin = s.def.skin;
-  std::vector<int> newStart(sphereCount + 1, 0);
-  std::vector<int>& newOther = s.scratchOther;
-  newOther.clear();
-  // The bonded partners j > i of row i are marked (bondedMark[j] == i) from excludedPairs,
-  // sorted by (lo, hi), as the rows go: a candidate costs one load instead of a binary search
-  // of all bonded pairs. The same pairs are left out as by isExcluded.
-  std::vector<int>& bondedMark = s.scratchStart;  // binSpheres' cursor, done with
-  bondedMark.assign(sphereCount, -1);
-  size_t bondedCursor = 0;
-  for (int i = 0; i < sphereCount; ++i) {
-    const size_t segmentBegin = newOther.size();
+  for (int i = begin; i < end; ++i) {
+    const size_t segmentBegin = other.size();
     for (; bondedCursor < s.excludedPairs.size() && static_cast<int>(s.excludedPairs[bondedCursor] >> 32) <= i;
          ++bondedCursor) {
       if (static_cast<int>(s.excludedPairs[bondedCursor] >> 32) == i) {
@@ -289,54 +277,124 @@ void buildPairList(WorldState& s) {
             const double reach = ri + s.radius[j] + skin;
             if ((s.spherePos[j] - pi).squaredNorm() >= reach * reach) continue;
             if (bondedMark[static_cast<size_t>(j)] == i) continue;  // bonded: isExcluded(s, i, j)
-            newOther.push_back(j);
+            other.push_back(j);
           }
         }
       }
     }
     for (; wideCursor < widePairs.size() && static_cast<int>(widePairs[wideCursor] >> 32) == i; ++wideCursor) {
-      newOther.push_back(static_cast<int>(widePairs[wideCursor] & 0xffffffffu));
+      other.push_back(static_cast<int>(widePairs[wideCursor] & 0xffffffffu));
     }
-    std::sort(newOther.begin() + static_cast<std::ptrdiff_t>(segmentBegin), newOther.end());
-    newStart[i + 1] = static_cast<int>(newOther.size());
+    std::sort(other.begin() + static_cast<std::ptrdiff_t>(segmentBegin), other.end());
+    rowEnd[i - begin] = static_cast<int>(other.size());
   }
+}
 
-  // Carry the tangential history of pairs present in both lists (both sorted by (i, j)).
-  std::vector<Vec3>& newShear = s.scratchShear;
-  newShear.assign(newOther.size(), Vec3::Zero());
-  std::vector<ContactLoadHistory>& newHistory = s.scratchLoadHistory;  // the energy books' (contact_ledger.h)
-  newHistory.assign(newOther.size(), ContactLoadHistory{});
-  s.pairLoadHistory.resize(s.pairShear.size());
-  const bool hasOld = s.pairStart.size() == static_cast<size_t>(sphereCount) + 1;
-  if (hasOld) {
-    for (int i = 0; i < sphereCount; ++i) {
+/// For each candidate k of rows [begin, end) of the new list: the tangential history of the
+/// pair carried from the old list (both sorted by (i, j)), and its effective radius and mass
+/// (once per rebuild: two divisions fewer per contact and step).
+void fillNewPairRows(WorldState& s, int begin, int end, const std::vector<int>& newStart, const std::vector<int>& newOther,
+                     bool hasOld) {
+  for (int i = begin; i < end; ++i) {
+    if (hasOld) {
       int a = s.pairStart[i];
       const int aEnd = s.pairStart[i + 1];
       for (int b = newStart[i]; b < newStart[i + 1] && a < aEnd; ++b) {
         while (a < aEnd && s.pairOther[a] < newOther[b]) ++a;
         if (a < aEnd && s.pairOther[a] == newOther[b]) {
-          newShear[b] = s.pairShear[a];
-          newHistory[b] = s.pairLoadHistory[a];
+          s.scratchShear[b] = s.pairShear[a];
+          s.scratchLoadHistory[b] = s.pairLoadHistory[a];
         }
       }
     }
+    for (int k = newStart[i]; k < newStart[i + 1]; ++k) {
+      const int j = newOther[k];
+      s.pairEffRadius[k] = effectiveRadiusOf(s, i, j);
+      s.pairEffMass[k] = effectiveMassOf(s, i, j);
+    }
+  }
+}
+
+// Sphere-sphere candidates (collectPairRows), then the history merge and the pairs' effective
+// radius and mass (fillNewPairRows). With several threads both run in chunks of
+// WorldState::pairListChunkRows rows: each chunk's candidates into a list of its own, put one
+// after the other in chunk order, so the list is the same for every thread count (docs/dem.md,
+// "Threads").
+void buildPairList(WorldState& s) {
+  const int sphereCount = static_cast<int>(s.spherePos.size());
+  double maxMargin = 0.0;
+  bool anyWide = false;
+  for (int i = 0; i < sphereCount; ++i) {
+    maxMargin = std::max(maxMargin, s.sphereMargin[i]);
+    anyWide = anyWide || s.sphereWide[i];
+  }
+  if (anyWide) {
+    gatherWidePairs(s, maxMargin);
+  } else {
+    s.scratchWidePairs.clear();
+  }
+  const std::vector<uint64_t>& widePairs = s.scratchWidePairs;
+  std::vector<int> newStart(sphereCount + 1, 0);
+  std::vector<int>& newOther = s.scratchOther;
+  newOther.clear();
+  const int chunkRows = std::max(1, s.pairListChunkRows);
+  const int chunkCount = (sphereCount + chunkRows - 1) / chunkRows;
+  const int threads = std::min(stageThreads(s, sphereCount), chunkCount);
+  auto rowsOf = [&](int chunk, int* begin, int* end) {
+    *begin = chunk * chunkRows;
+    *end = std::min(sphereCount, *begin + chunkRows);
+  };
+  if (threads <= 1) {
+    std::vector<int>& bondedMark = s.scratchStart;  // binSpheres' cursor, done with
+    bondedMark.assign(sphereCount, -1);
+    collectPairRows(s, 0, sphereCount, widePairs, bondedMark, newOther, newStart.data() + 1);
+  } else {
+    s.scratchChunkOther.resize(static_cast<size_t>(chunkCount));
+    s.scratchThreadMarks.resize(static_cast<size_t>(threads));
+    for (std::vector<int>& marks : s.scratchThreadMarks) marks.assign(sphereCount, -1);
+    forEachChunk(chunkCount, threads, [&](int c) {
+      int begin = 0, end = 0;
+      rowsOf(c, &begin, &end);
+      std::vector<int>& other = s.scratchChunkOther[static_cast<size_t>(c)];
+      other.clear();
+      collectPairRows(s, begin, end, widePairs, s.scratchThreadMarks[static_cast<size_t>(chunkThread())], other,
+                      newStart.data() + begin + 1);
+    });
+    // Each chunk's row ends are relative to its own list: shifted by the lists before it.
+    std::vector<int> chunkOffset(static_cast<size_t>(chunkCount) + 1, 0);
+    for (int c = 0; c < chunkCount; ++c)
+      chunkOffset[c + 1] = chunkOffset[c] + static_cast<int>(s.scratchChunkOther[static_cast<size_t>(c)].size());
+    newOther.resize(static_cast<size_t>(chunkOffset[chunkCount]));
+    forEachChunk(chunkCount, threads, [&](int c) {
+      int begin = 0, end = 0;
+      rowsOf(c, &begin, &end);
+      const std::vector<int>& other = s.scratchChunkOther[static_cast<size_t>(c)];
+      std::copy(other.begin(), other.end(), newOther.begin() + chunkOffset[c]);
+      for (int i = begin; i < end; ++i) newStart[i + 1] += chunkOffset[c];
+    });
+  }
+
+  std::vector<Vec3>& newShear = s.scratchShear;
+  newShear.assign(newOther.size(), Vec3::Zero());
+  std::vector<ContactLoadHistory>& newHistory = s.scratchLoadHistory;  // the energy books' (contact_ledger.h)
+  newHistory.assign(newOther.size(), ContactLoadHistory{});
+  s.pairLoadHistory.resize(s.pairShear.size());
+  s.pairEffRadius.resize(newOther.size());
+  s.pairEffMass.resize(newOther.size());
+  const bool hasOld = s.pairStart.size() == static_cast<size_t>(sphereCount) + 1;
+  if (threads <= 1) {
+    fillNewPairRows(s, 0, sphereCount, newStart, newOther, hasOld);
+  } else {
+    forEachChunk(chunkCount, threads, [&](int c) {
+      int begin = 0, end = 0;
+      rowsOf(c, &begin, &end);
+      fillNewPairRows(s, begin, end, newStart, newOther, hasOld);
+    });
   }
   s.pairStart.swap(newStart);
   s.pairOther.swap(newOther);
   s.pairShear.swap(newShear);
   s.pairLoadHistory.swap(newHistory);
-
-  // Effective radius and mass of each candidate, once per rebuild (two divisions fewer per
-  // contact and step).
-  s.pairEffRadius.resize(s.pairOther.size());
-  s.pairEffMass.resize(s.pairOther.size());
-  for (int i = 0; i < sphereCount; ++i) {
-    for (int k = s.pairStart[i]; k < s.pairStart[i + 1]; ++k) {
-      const int j = s.pairOther[k];
-      s.pairEffRadius[k] = effectiveRadiusOf(s, i, j);
-      s.pairEffMass[k] = effectiveMassOf(s, i, j);
-    }
-  }
 }
 
 // Sphere-wall candidates: every (sphere, triangle) within r_i + 2 h_i, gathered per triangle:

@@ -7,6 +7,10 @@
 
 #include <algorithm>
 
+#if defined(_OPENMP)
+#include <omp.h>
+#endif
+
 namespace dem {
 
 /// Runs body(chunk) for every chunk in [0, chunkCount), on up to `threads` threads (one when
@@ -21,6 +25,17 @@ void forEachChunk(int chunkCount, int threads, Body&& body) {
   }
 #endif
   for (int chunk = 0; chunk < chunkCount; ++chunk) body(chunk);
+}
+
+/// The number of the thread running the current chunk of forEachChunk, from 0 to its
+/// `threads` - 1 (0 outside it): for per-thread scratch whose use does not depend on which
+/// chunks a thread gets.
+inline int chunkThread() {
+#if defined(_OPENMP)
+  return omp_get_thread_num();
+#else
+  return 0;
+#endif
 }
 
 /// [begin, end) of part `part` of `parts` equal parts of [0, count), each boundary a multiple

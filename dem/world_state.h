@@ -128,6 +128,8 @@ inline constexpr int kParticlesPerThreadPart = 64;
 /// Rows (spheres) of the neighbour list per chunk of the pair stage: the unit of its energy
 /// sums, so that they do not depend on the thread count.
 inline constexpr int kPairChunkSpheres = 128;
+/// Rows of the pair list's build per chunk on several threads (dem/neighbor_grid.cpp).
+inline constexpr int kPairListChunkRows = 2048;
 
 /// A clump's inertia as the clump integrator sees it (dem/clump_integrator.cpp): where two
 /// principal moments are equal and the body axes are principal, the symmetry axis in the body
@@ -147,6 +149,9 @@ struct WorldState {
   /// join cost more than they save. Any value gives the same results; tests set 0 to run the
   /// threaded ways on small worlds.
   int minimumParallelItems = kDefaultMinimumParallelItems;
+  /// Rows per chunk of the pair list's build on several threads (tests lower it, so that a
+  /// small world is built in several chunks; any value gives the same list).
+  int pairListChunkRows = kPairListChunkRows;
   double dt = 0.0;
   double time = 0.0;
   int64_t stepCount = 0;
@@ -230,6 +235,8 @@ struct WorldState {
   std::vector<int> scratchStart;     ///< rebuild scratch (kept to avoid allocation)
   std::vector<int> scratchOther;
   std::vector<Vec3> scratchShear;
+  std::vector<std::vector<int>> scratchChunkOther;   ///< the pair list's build on threads: a chunk's candidates
+  std::vector<std::vector<int>> scratchThreadMarks;  ///< ... and a thread's bonded marks
   /// Incremented at every rebuild of the list (World::step), so that what is derived from it
   /// knows when to follow.
   int64_t pairListVersion = 0;

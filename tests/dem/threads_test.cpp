@@ -60,6 +60,10 @@ std::string firstDifference(const World& a, const World& b) {
   for (size_t k = 0; k < std::min(ha.size(), hb.size()); ++k)
     if (ha[k].bondIndex != hb[k].bondIndex) return "break order";
   if (a.pairContactCount() != b.pairContactCount()) return "contact count";
+  // The candidate pairs themselves, as built on the threads in chunks (dem/neighbor_grid.cpp).
+  const WorldState &sa = a.stateUnchecked(), &sb = b.stateUnchecked();
+  if (sa.pairStart != sb.pairStart || sa.pairOther != sb.pairOther) return "pair list";
+  if (!sameBits<Vec3>(sa.pairShear, sb.pairShear)) return "pairs' tangential history";
   if (a.wallContactCount() != b.wallContactCount()) return "wall contact count";
   for (int w = 0; w < a.wallCount(); ++w) {
     const WallWrench &wa = a.wallWrench(WallId{w}), &wb = b.wallWrench(WallId{w});
@@ -100,6 +104,7 @@ TEST(Threads, CrushedInternodeIsBitIdenticalOnOneTwoAndThreeThreads) {
     worlds.push_back(std::make_unique<World>(def));
     worlds.back()->setThreadCount(threads);
     worlds.back()->stateUnchecked().minimumParallelItems = 0;  // the threaded ways on this small world
+    worlds.back()->stateUnchecked().pairListChunkRows = 37;     // ... the pair list built in chunks
     EXPECT_EQ(worlds.back()->threadCount(), threads);
   }
   const WallId pressId = worlds[0]->findWall("press");
@@ -155,6 +160,7 @@ TEST(Threads, SettlingSpheresAreBitIdenticalOnOneTwoAndThreeThreads) {
     worlds.push_back(std::make_unique<World>(def));
     worlds.back()->setThreadCount(threads);
     worlds.back()->stateUnchecked().minimumParallelItems = 0;
+    worlds.back()->stateUnchecked().pairListChunkRows = 37;
   }
   std::string difference;
   int differenceStep = -1, mostContacts = 0, mostWallContacts = 0;
@@ -184,6 +190,7 @@ TEST(Threads, SpheresLeavingTheDomainAreBitIdenticalOnOneTwoAndThreeThreads) {
     worlds.push_back(std::make_unique<World>(def));
     worlds.back()->setThreadCount(threads);
     worlds.back()->stateUnchecked().minimumParallelItems = 0;
+    worlds.back()->stateUnchecked().pairListChunkRows = 37;
   }
   std::string difference;
   int differenceStep = -1, mostContacts = 0;
