@@ -291,10 +291,15 @@ void collectPairRows(const WorldState& s, int begin, int end, const std::vector<
 }
 
 /// For each candidate k of rows [begin, end) of the new list: the tangential history of the
-/// pair carried from the old list (both sorted by (i, j)), and its effective radius and mass
-/// (once per rebuild: two divisions fewer per contact and step).
+/// pair carried from the old list (both sorted by (i, j)), or none, and its effective radius
+/// and mass (once per rebuild: two divisions fewer per contact and step). The histories are
+/// 152 bytes a pair, the spring 24 more: set here, on the threads, rather than cleared for
+/// the whole list first.
 void fillNewPairRows(WorldState& s, int begin, int end, const std::vector<int>& newStart, const std::vector<int>& newOther,
                      bool hasOld) {
+  std::fill(s.scratchShear.begin() + newStart[begin], s.scratchShear.begin() + newStart[end], Vec3::Zero());
+  std::fill(s.scratchLoadHistory.begin() + newStart[begin], s.scratchLoadHistory.begin() + newStart[end],
+            ContactLoadHistory{});
   for (int i = begin; i < end; ++i) {
     if (hasOld) {
       int a = s.pairStart[i];
@@ -375,9 +380,9 @@ void buildPairList(WorldState& s) {
   }
 
   std::vector<Vec3>& newShear = s.scratchShear;
-  newShear.assign(newOther.size(), Vec3::Zero());
+  newShear.resize(newOther.size());  // set by fillNewPairRows
   std::vector<ContactLoadHistory>& newHistory = s.scratchLoadHistory;  // the energy books' (contact_ledger.h)
-  newHistory.assign(newOther.size(), ContactLoadHistory{});
+  newHistory.resize(newOther.size());
   s.pairLoadHistory.resize(s.pairShear.size());
   s.pairEffRadius.resize(newOther.size());
   s.pairEffMass.resize(newOther.size());

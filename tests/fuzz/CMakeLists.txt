@@ -1,6 +1,6 @@
 # The seeded fuzzer of scenario files and meshes (docs/fuzzing.md): mutants of scenarios/ and
 # meshes/ read, checked and run a few steps in-process, a sample through `agridem check`.
-# 600 mutants in 4 tests (about 18 s of CPU time in all in the Release build), as many under the
+# 600 mutants in 4 tests (about 21 s of CPU time in all in the Release build), as many under the
 # sanitizers; the watchdog's limit of CPU time per mutant (s) is ten times higher there.
 set(AGRIDEM_FUZZ_MUTANTS 600)
 if(AGRIDEM_SANITIZE)
