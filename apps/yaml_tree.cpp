@@ -346,6 +346,73 @@ bool splitKeyPath(const std::string& path, std::vector<KeyPathSegment>& segments
   return true;
 }
 
+namespace {
+
+// A value written as a list, as a scenario file writes one: "[0, 0, 1 mm]".
+bool isListText(const std::string& text) {
+  const size_t first = text.find_first_not_of(" \t");
+  return first != std::string::npos && text[first] == '[';
+}
+
+void placeAt(YamlNode& node, const std::string& file, int line) {
+  node.file = file;
+  node.line = line;
+  for (YamlNode& item : node.items) placeAt(item, file, line);
+  for (auto& entry : node.entries) placeAt(entry.second, file, line);
+}
+
+// What follows the list's closing bracket in `text` (yaml-cpp reads "[0, 0, 1] mm" as the list
+// and drops the rest), or "" when nothing does; brackets inside quotes are not counted.
+std::string textAfterList(const std::string& text) {
+  int depth = 0;
+  char quote = 0;
+  for (size_t i = text.find('['); i < text.size(); ++i) {
+    const char c = text[i];
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+    } else if (c == '\'' || c == '"') {
+      quote = c;
+    } else if (c == '[' || c == '{') {
+      ++depth;
+    } else if ((c == ']' || c == '}') && --depth == 0) {
+      const size_t rest = text.find_first_not_of(" \t", i + 1);
+      return rest == std::string::npos ? "" : text.substr(rest);
+    }
+  }
+  return "";  // not closed: yaml-cpp says so
+}
+
+// `o.value` read as a YAML list, every node of it located at the override; false (and the
+// reason) when the text is not one list.
+bool readListValue(const KeyOverride& o, const std::string& path, YamlNode& list, std::string& error) {
+  const std::string rule = "not a list as a scenario file writes one (e.g. [0, 0, 1 mm], a unit with each value)";
+  YAML::Node yaml;
+  try {
+    yaml = YAML::Load(o.value);
+  } catch (const YAML::Exception& e) {
+    error = rule + ": " + e.msg;
+    return false;
+  }
+  if (const std::string rest = textAfterList(o.value); !rest.empty()) {
+    error = rule + ": \"" + rest + "\" after the closing bracket";
+    return false;
+  }
+  if (!yaml.IsSequence()) {
+    error = rule;
+    return false;
+  }
+  std::vector<std::string> problems;
+  list = convert(yaml, o.file, path, problems);
+  if (!problems.empty()) {
+    error = problems.front().substr(problems.front().find(": ") + 2);
+    return false;
+  }
+  placeAt(list, o.file, o.line);
+  return true;
+}
+
+}  // namespace
+
 bool applyOverride(YamlNode& root, const KeyOverride& o, std::string& error) {
   std::vector<KeyPathSegment> segments;
   if (!splitKeyPath(o.path, segments, error)) return false;
@@ -390,8 +457,21 @@ bool applyOverride(YamlNode& root, const KeyOverride& o, std::string& error) {
     node = child;
     walked += (walked.empty() ? "" : ".") + seg.key;
   }
+  if (isListText(o.value)) {
+    // A whole list (a position, a vector): it takes the place of what the file has there, as
+    // the same text in the file would; the reader then checks its length, units and values.
+    if (node->kind == YamlNode::Kind::Map) {
+      error = walked + " = " + node->brief() + " is a map: a list cannot take its place";
+      return false;
+    }
+    YamlNode list;
+    if (!readListValue(o, walked, list, error)) return false;
+    *node = std::move(list);
+    return true;
+  }
   if (node->kind == YamlNode::Kind::Map || node->kind == YamlNode::Kind::Sequence) {
-    error = walked + " = " + node->brief() + " is not a single value: give the path of one value in it";
+    error = walked + " = " + node->brief() + " is not a single value: give the path of one value in it, or the "
+            "whole list as the file writes it (e.g. [0, 0, 1 mm])";
     return false;
   }
   node->kind = YamlNode::Kind::Scalar;

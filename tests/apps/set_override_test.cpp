@@ -126,6 +126,38 @@ TEST(SetOption, BadValuesNameTheOptionItsPositionAndTheKey) {
   }
 }
 
+// A whole list, written as the file writes it, takes the list's place; the reader checks it as
+// it checks the file's, at the --set. Text after the closing bracket (a unit written once for
+// the list) is refused rather than dropped, as yaml-cpp would drop it.
+TEST(SetOption, AWholeListIsSetAsTheFileWritesIt) {
+  const ScenarioDef def = loadScenario(kDemo, withSets({"specimen.origin=[1 mm, -2 mm, 30 mm]", "specimen.count=[2, 3, 4]"}));
+  EXPECT_DOUBLE_EQ(def.specimen.origin.x(), 0.001);
+  EXPECT_DOUBLE_EQ(def.specimen.origin.y(), -0.002);
+  EXPECT_DOUBLE_EQ(def.specimen.origin.z(), 0.030);
+  EXPECT_EQ(def.specimen.count[0], 2);
+  EXPECT_EQ(def.specimen.count[2], 4);
+  EXPECT_EQ(def.overrides.front(), (std::pair<std::string, std::string>{"specimen.origin", "[1 mm, -2 mm, 30 mm]"}));
+  const std::string rule = "not a list as a scenario file writes one (e.g. [0, 0, 1 mm], a unit with each value)";
+  EXPECT_EQ(problemsWith({"specimen.origin=[1, 2, 3] mm"}),
+            std::vector<std::string>{"--set 1: specimen.origin = [1, 2, 3] mm: " + rule + ": \"mm\" after the closing bracket"});
+  EXPECT_EQ(problemsWith({"specimen.origin=[1 mm, 2 mm"}),
+            std::vector<std::string>{"--set 1: specimen.origin = [1 mm, 2 mm: " + rule + ": end of sequence flow not found"});
+  EXPECT_EQ(problemsWith({"output.interval=1 s", "specimen.origin=[1 mm, 2 mm]"}),
+            std::vector<std::string>{
+                "--set 2: specimen.origin = [1 mm, 2 mm]: must be a list of 3 values of length (m, mm), e.g. [0, 0, 10 mm]"});
+  EXPECT_EQ(problemsWith({"specimen.origin=[1 mm, 2 kg, 3 mm]"}),
+            std::vector<std::string>{
+                "--set 1: specimen.origin[1] = 2 kg: wrong dimension: expected length (m, mm), got mass (kg, g)"});
+  EXPECT_EQ(problemsWith({"solver=[1, 2]"}),
+            std::vector<std::string>{"--set 1: solver = [1, 2]: solver = {...} is a map: a list cannot take its place"});
+  // One value of a list, as before; a plain value for a whole list says how to give one.
+  EXPECT_DOUBLE_EQ(loadScenario(kDemo, withSets({"specimen.origin[2]=20 mm"})).specimen.origin.z(), 0.020);
+  EXPECT_EQ(problemsWith({"specimen.origin=20 mm"}),
+            std::vector<std::string>{"--set 1: specimen.origin = 20 mm: specimen.origin = [-16.5 mm, -16.5 mm, 10 mm] is not "
+                                     "a single value: give the path of one value in it, or the whole list as the file "
+                                     "writes it (e.g. [0, 0, 1 mm])"});
+}
+
 TEST(SetOptionCli, CheckReportsWhatWasSet) {
   const agridem_test::CliResult r =
       runCli("check --set \"solver.duration=8 ms\" " + kDemo + " --set output.interval=1ms");

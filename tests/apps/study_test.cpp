@@ -45,7 +45,14 @@ TEST(KeyOverride, RulesOfThePath) {
   EXPECT_FALSE(applyOverride(root, {"solver.duration.unit", "s", "s.yaml", 1}, error));
   EXPECT_EQ(error, "solver.duration = 10 ms is not a map: cannot hold the key \"unit\"");
   EXPECT_FALSE(applyOverride(root, {"solver", "1", "s.yaml", 1}, error));
-  EXPECT_EQ(error, "solver = {...} is not a single value: give the path of one value in it");
+  EXPECT_EQ(error, "solver = {...} is not a single value: give the path of one value in it, or the whole list as the "
+                   "file writes it (e.g. [0, 0, 1 mm])");
+  EXPECT_FALSE(applyOverride(root, {"solver", "[1]", "s.yaml", 1}, error));
+  EXPECT_EQ(error, "solver = {...} is a map: a list cannot take its place");
+  ASSERT_TRUE(applyOverride(root, {"list", "[3, 4 mm, 5]", "s.yaml", 7}, error)) << error;
+  ASSERT_EQ(findKeyPath(root, "list")->items.size(), 3u);
+  EXPECT_EQ(findKeyPath(root, "list[1]")->scalar, "4 mm");
+  EXPECT_EQ(findKeyPath(root, "list[1]")->line, 7);  // located at the override
   EXPECT_FALSE(applyOverride(root, {"solver[0]", "1", "s.yaml", 1}, error));
   EXPECT_EQ(error, "solver is not a list: cannot take item [0]");
   std::vector<KeyPathSegment> segments;
