@@ -2,9 +2,9 @@
 #include "tests/fuzz/fuzz_campaign.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -31,17 +31,38 @@ std::string readBytes(const fs::path& file) {
 
 std::string coarsenedForFuzzing(const std::string& yamlText) {
   // `sphere_radius: <number> mm` as the shipped files write it; any other spelling is kept.
-  static const std::regex radius(R"((sphere_radius:[ \t]*)([0-9]+(?:\.[0-9]*)?(?:[eE][-+]?[0-9]+)?)([ \t]*mm\b))");
+  // (Parsed by hand: GCC 12's <regex> trips -Wmaybe-uninitialized in the sanitizer build.)
+  static const std::string key = "sphere_radius:";
+  auto isBlank = [](char c) { return c == ' ' || c == '\t'; };
+  auto isDigit = [](char c) { return c >= '0' && c <= '9'; };
   std::string out;
-  auto last = yamlText.cbegin();
-  for (std::sregex_iterator it(yamlText.cbegin(), yamlText.cend(), radius), end; it != end; ++it) {
-    const std::smatch& m = *it;
-    out.append(last, m[0].first);
-    const bool finer = std::stod(m[2].str()) < kFuzzFinestSphereRadiusMm;
-    out += m[1].str() + (finer ? kFuzzFinestSphereRadiusText : m[2].str()) + m[3].str();
-    last = m[0].second;
+  size_t from = 0;
+  for (size_t at = yamlText.find(key); at != std::string::npos; at = yamlText.find(key, at + 1)) {
+    size_t begin = at + key.size();
+    while (begin < yamlText.size() && isBlank(yamlText[begin])) ++begin;
+    size_t end = begin;  // digits [. digits] [e [+-] digits]
+    while (end < yamlText.size() && isDigit(yamlText[end])) ++end;
+    if (end == begin) continue;
+    if (end < yamlText.size() && yamlText[end] == '.')
+      for (++end; end < yamlText.size() && isDigit(yamlText[end]);) ++end;
+    if (end < yamlText.size() && (yamlText[end] == 'e' || yamlText[end] == 'E')) {
+      size_t e = end + 1;
+      if (e < yamlText.size() && (yamlText[e] == '+' || yamlText[e] == '-')) ++e;
+      if (e < yamlText.size() && isDigit(yamlText[e])) {
+        while (e < yamlText.size() && isDigit(yamlText[e])) ++e;
+        end = e;
+      }
+    }
+    size_t unit = end;
+    while (unit < yamlText.size() && isBlank(yamlText[unit])) ++unit;
+    const bool mm = yamlText.compare(unit, 2, "mm") == 0 &&
+                    (unit + 2 == yamlText.size() || !std::isalnum(static_cast<unsigned char>(yamlText[unit + 2])));
+    if (!mm || !(std::stod(yamlText.substr(begin, end - begin)) < kFuzzFinestSphereRadiusMm)) continue;
+    out.append(yamlText, from, begin - from);
+    out += kFuzzFinestSphereRadiusText;
+    from = end;
   }
-  out.append(last, yamlText.cend());
+  out.append(yamlText, from, std::string::npos);
   return out;
 }
 
