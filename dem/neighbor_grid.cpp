@@ -387,15 +387,11 @@ void buildPairList(WorldState& s) {
   s.pairEffRadius.resize(newOther.size());
   s.pairEffMass.resize(newOther.size());
   const bool hasOld = s.pairStart.size() == static_cast<size_t>(sphereCount) + 1;
-  if (threads <= 1) {
-    fillNewPairRows(s, 0, sphereCount, newStart, newOther, hasOld);
-  } else {
-    forEachChunk(chunkCount, threads, [&](int c) {
-      int begin = 0, end = 0;
-      rowsOf(c, &begin, &end);
-      fillNewPairRows(s, begin, end, newStart, newOther, hasOld);
-    });
-  }
+  forEachChunk(chunkCount, threads, [&](int c) {
+    int begin = 0, end = 0;
+    rowsOf(c, &begin, &end);
+    fillNewPairRows(s, begin, end, newStart, newOther, hasOld);
+  });
   s.pairStart.swap(newStart);
   s.pairOther.swap(newOther);
   s.pairShear.swap(newShear);

@@ -57,9 +57,9 @@ std::string coarsenedForFuzzing(const std::string& yamlText) {
     while (unit < yamlText.size() && isBlank(yamlText[unit])) ++unit;
     const bool mm = yamlText.compare(unit, 2, "mm") == 0 &&
                     (unit + 2 == yamlText.size() || !std::isalnum(static_cast<unsigned char>(yamlText[unit + 2])));
-    if (!mm || !(std::stod(yamlText.substr(begin, end - begin)) < kFuzzFinestSphereRadiusMm)) continue;
+    if (!mm || !(std::stod(yamlText.substr(begin, end - begin)) < std::stod(kFuzzFinestSphereRadiusMm))) continue;
     out.append(yamlText, from, begin - from);
-    out += kFuzzFinestSphereRadiusText;
+    out += kFuzzFinestSphereRadiusMm;
     from = end;
   }
   out.append(yamlText, from, std::string::npos);

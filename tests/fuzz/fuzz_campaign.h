@@ -22,8 +22,7 @@ namespace agridem_fuzz {
 /// scenarios that include it would build them twice (check, then run), about 100 times the cost
 /// of a mutant at the study's radius, while the readers and checks under test do not depend on
 /// the radius (docs/fuzzing.md, "What is mutated").
-inline constexpr double kFuzzFinestSphereRadiusMm = 2.57623;
-inline constexpr const char* kFuzzFinestSphereRadiusText = "2.57623";
+inline constexpr const char* kFuzzFinestSphereRadiusMm = "2.57623";
 
 /// `yamlText` with every `sphere_radius: X mm` finer than kFuzzFinestSphereRadiusMm set to it
 /// (the rest of the line, its comment included, kept); the text of each scratch copy's file.

@@ -170,7 +170,7 @@ TEST(FuzzWorkspace, FinerSpecimensAreBuiltAtTheStudysRadiusAndTheRestIsKept) {
   const app::ScenarioDef shipped = app::loadScenario(AGRIDEM_SOURCE_DIR "/scenarios/charpy_cutting_calibrated.yaml");
   const app::ScenarioDef copy = app::loadScenario((ws.root() / "scenarios" / "charpy_cutting_calibrated.yaml").string());
   EXPECT_LT(shipped.specimen.sphereRadius, 1e-3);  // the calibrated set's 0.644 mm (else this test tests nothing)
-  EXPECT_DOUBLE_EQ(copy.specimen.sphereRadius, kFuzzFinestSphereRadiusMm * 1e-3);
+  EXPECT_DOUBLE_EQ(copy.specimen.sphereRadius, 2.57623e-3);
   EXPECT_TRUE(copy.specimen.tissueRule);  // the rest of the calibrated set as shipped
   EXPECT_EQ(copy.bonds.strengthScaleFactor, shipped.bonds.strengthScaleFactor);
   EXPECT_EQ(copy.bondTypes.size(), shipped.bondTypes.size());
